@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench smoke dist fuzz clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -17,6 +17,15 @@ run: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks docs
 	$(BIN)/python -m pytest -q
+
+# the wheel, installed outside the checkout, runs the README's smoke set (.ci/smoke)
+smoke: $(STAMP)
+	PYTHON=$(BIN)/python bash .ci/smoke
+
+# sdist and wheel in dist/, metadata checked
+dist: $(STAMP)
+	$(BIN)/python -m build --outdir dist .
+	$(BIN)/python -m twine check --strict dist/*
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks docs
@@ -33,4 +42,4 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_montecarlo.py
 
 clean:
-	rm -rf $(VENV) results build *.egg-info src/*.egg-info .pytest_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) results build dist *.egg-info src/*.egg-info .pytest_cache .ruff_cache .hypothesis

@@ -23,7 +23,8 @@ def _with_seed(spec: str, seed: int | None) -> str:
 
 def cmd_gust(args) -> int:
     """Write one gust record as CSV (t [s], w [m/s]), optionally with a plot."""
-    from .._io import atomic_path, atomic_write_text
+    from .._budget import check_allocation
+    from .._io import atomic_path
     from ..gusts import Turbulence, parse_gust
 
     if not (np.isfinite(args.t_end) and args.t_end > 0):
@@ -34,10 +35,18 @@ def cmd_gust(args) -> int:
     if isinstance(gust, Turbulence):
         t, w = gust.record(args.t_end, args.dt)
     else:
-        t = np.arange(0.0, args.t_end + args.dt / 2, args.dt)
+        n = int(np.floor(args.t_end / args.dt + 1e-9)) + 1
+        # t, w and the gust's working arrays of the same length
+        check_allocation(
+            f"gust record of {args.t_end:g} s at dt = {args.dt:g} s", n, 4, hint="use a larger dt"
+        )
+        t = np.arange(n) * args.dt
         w = np.asarray(gust(t), dtype=float)
-    lines = ["t,w"] + [f"{a:.10g},{b:.10g}" for a, b in zip(t, w, strict=True)]
-    atomic_write_text(Path(args.out), "\n".join(lines) + "\n")
+    with atomic_path(args.out) as tmp:
+        # written as it is formatted: no list of a line per sample in memory
+        np.savetxt(
+            tmp, np.column_stack([t, w]), fmt="%.10g", delimiter=",", header="t,w", comments=""
+        )
     print(
         f"wrote {args.out}: {t.size} samples of {gust.kind}, rms {np.sqrt(np.mean(w**2)):.4g} "
         f"m/s, peak {np.max(np.abs(w)):.4g} m/s"

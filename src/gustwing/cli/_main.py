@@ -340,7 +340,16 @@ def cmd_demo(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``gustwing``."""
+    from .._version import __version__
+
     p = _Parser(prog="gustwing", description="Bond-graph modelling of gust mitigation systems.")
+    p.add_argument("--version", action="version", version=f"gustwing {__version__}")
+    p.add_argument(
+        "--max-memory",
+        metavar="SIZE",
+        help="largest time-series allocation one request may make, e.g. 8G (default: "
+        "$GUSTWING_MAX_MEMORY, else half of the physical memory)",
+    )
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     common = _Parser(add_help=False)
     common.add_argument(
@@ -492,9 +501,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
+    from .._budget import budget_override, parse_size
+
     try:
-        args = build_parser().parse_args(argv)
-        return args.fn(args)
+        try:
+            args = build_parser().parse_args(argv)
+        except SystemExit as exc:  # --help, --version: argparse has printed them
+            return exc.code if isinstance(exc.code, int) else 0
+        limit = parse_size(args.max_memory, "--max-memory") if args.max_memory else None
+        with budget_override(limit):
+            return args.fn(args)
     except GustwingError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -56,6 +56,7 @@ import numpy as np
 from scipy import fft, linalg
 from scipy.signal import lfilter
 
+from .._budget import check_allocation
 from ..errors import InputError
 from ._checks import choice, finite, nonnegative, positive
 from ._scales import turbulence_scales
@@ -250,7 +251,12 @@ class Turbulence:
         """
         t_end = nonnegative(t_end, "t_end", "turbulence", "s")
         dt = self.dt if dt is None else positive(dt, "dt", "turbulence", "s")
-        t = np.arange(int(math.floor(t_end / dt + 1e-9)) + 1) * dt
+        n = int(math.floor(t_end / dt + 1e-9)) + 1
+        # t, w and the interpolation's five working arrays of the same length
+        check_allocation(
+            f"turbulence record of {t_end:g} s at dt = {dt:g} s", n, 7, hint="use a larger dt"
+        )
+        t = np.arange(n) * dt
         return t, self(t)
 
     def variance(self) -> float:

@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from .._budget import check_allocation
 from ..bondgraph._statespace import StateSpace
 from ..errors import InputError, ModelError
 from ._fast_channels import DECOUPLE_TOL, _decouple, _describe, _group_channels
@@ -309,6 +310,9 @@ class FastLTI:
                 raise InputError(f"{where}: x0 must be finite, found NaN or inf")
             if not np.any(x0):
                 x0 = None
+        check_allocation(
+            where, n_t, p + (n if states else 0), n_batch=nbt, hint="use fewer or shorter records"
+        )
         y = np.empty((nbt, n_t, p))
         x = np.empty((nbt, n_t, n)) if states else None
 

@@ -12,6 +12,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from threadpoolctl import threadpool_limits
 
+from .._budget import check_allocation
 from ..bondgraph._statespace import StateSpace
 from ..errors import InputError, ModelError
 from ._lti import simulate_lti
@@ -27,7 +28,6 @@ _PROTOCOL = ("name", "states", "inputs", "outputs", "is_linear", "rhs", "output"
 # a breakpoint this close to a grid time (relative to dt) is taken to be on it:
 # t0 = 0.3 and the grid time 0.30000000000000004 mean the same instant
 _SNAP = 1e-9
-_MAX_POINTS = 50_000_000
 
 
 def _positive(value: Any, what: str) -> float:
@@ -39,7 +39,8 @@ def _positive(value: Any, what: str) -> float:
     return out
 
 
-def _grid(t_end: Any, dt: Any) -> np.ndarray:
+def _grid(t_end: Any, dt: Any, n_columns: int = 1, what: str = "simulate") -> np.ndarray:
+    """The output times; refused if ``n_columns`` series on them exceed the memory budget."""
     t_end = _positive(t_end, "t_end (s)")
     dt = _positive(dt, "dt (s)")
     if dt > t_end:
@@ -50,11 +51,7 @@ def _grid(t_end: Any, dt: Any) -> np.ndarray:
             f"simulate: t_end must be a whole number of steps dt, found t_end/dt = "
             f"{t_end!r}/{dt!r} = {t_end / dt!r}"
         )
-    if n + 1 > _MAX_POINTS:
-        raise InputError(
-            f"simulate: at most {_MAX_POINTS} time points, found {n + 1} (t_end/dt); "
-            "use a larger dt"
-        )
+    check_allocation(what, n + 1, n_columns, hint="use a larger dt or a shorter t_end")
     # linspace ends exactly at t_end; its steps equal dt to rounding
     return np.linspace(0.0, t_end, n + 1)
 
@@ -338,8 +335,9 @@ def _simulate(
     """
     meth = _method(method)
     rtol, atol = _positive(rtol, "rtol"), _positive(atol, "atol")
-    t = _grid(t_end, dt)
     model, states, in_names, out_names, is_linear = _describe(system)
+    # the result holds t, the states, the outputs and the inputs
+    t = _grid(t_end, dt, 1 + len(states) + len(out_names) + len(in_names), f"simulate {model}")
     sigs = _input_signals(inputs, in_names, model)
     if meth == "exact" and not is_linear:
         raise InputError(

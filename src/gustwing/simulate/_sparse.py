@@ -15,6 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
+from .._budget import check_allocation
 from ..errors import InputError
 
 __all__ = ["simulate_sparse"]
@@ -48,6 +49,8 @@ def simulate_sparse(
     lu = splu((eye - 0.5 * h * A).tocsc())
     Ap = (eye + 0.5 * h * A).tocsr()
     Bu = (B @ u.T).T * (0.5 * h)  # h/2 B u_k, all k at once
+    # the states, then the outputs and their products
+    check_allocation("simulate_sparse", t.size, n + 2 * C.shape[0], hint="use a larger step")
     x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).copy()
     X = np.empty((t.size, n))
     X[0] = x

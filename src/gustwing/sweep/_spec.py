@@ -230,7 +230,9 @@ def _parse(data, source, base_dir, extra_files, set_values, option_overrides) ->
     from ..simulate._simulate import _grid, _method
 
     try:
-        _grid(t_end, dt)
+        # each case's result (t, states, outputs, inputs) must fit the memory budget
+        cols = 1 + len(built.states) + len(built.output_names) + len(built.inputs)
+        _grid(t_end, dt, cols, f"sweep: one case of {model}")
         method = _method(method)
     except GustwingError as err:
         key = "method" if "method" in str(err) else "t_end"
