@@ -436,3 +436,25 @@ def test_cli_runs_a_sweep(tmp_path, cluster, capsys):
     assert cli([*argv, "--set", "k_spring=50"]) == 0
     printed = capsys.readouterr()
     assert "(0 computed, 6 done before)" in printed.out
+
+
+def test_batches_share_tasks_across_workers():
+    from gustwing.sweep._run import MAX_BATCH, _batch_size
+
+    # about four tasks per worker thread, never more than MAX_BATCH cases a task
+    assert _batch_size(1000, 2) == MAX_BATCH
+    assert _batch_size(40, 2) == 5
+    assert _batch_size(3, 2) == 1
+    assert _batch_size(0, 2) == 1
+
+
+def test_a_batch_keeps_the_rows_before_a_failure(tmp_path):
+    from gustwing.sweep._worker import run_cases
+
+    spec = load_spec(write(tmp_path, FEATHER.replace("K_ctl = [0.1, 0.14]", "C_pzt = [1e-6, 0.0]")))
+    cases = tuple(sorted(spec.cases, key=lambda c: dict(c.parameters)["C_pzt"], reverse=True))
+    rows, failed = run_cases(spec.recipe, cases)
+    good = [c for c in cases if dict(c.parameters)["C_pzt"] > 0]
+    assert [r["case_id"] for r in rows] == [c.case_id for c in good]  # all before the failure
+    assert failed is not None and dict(failed[0].parameters)["C_pzt"] == 0.0
+    assert "Cp" in str(failed[1])

@@ -1,6 +1,7 @@
-"""Run a sweep on a Dask cluster: one task per case, one Parquet part file per result.
+"""Run a sweep on a Dask cluster: a batch of cases per task, one Parquet part file per case.
 
-The client submits the cases still to do (a bounded window of them at a time),
+The client submits the cases still to do in batches (a bounded window of them at
+a time),
 and writes each result as soon as it arrives as ``cases/part-<case_id>.parquet``
 (through a temporary name and a rename, so a part file is always whole). A
 re-run of the same specification skips every case whose part file exists;
@@ -36,7 +37,7 @@ from ._folder import (
 from ._progress import _Progress
 from ._recipe import SweepSpec
 from ._spec import load_spec
-from ._worker import run_case, schema, statistics
+from ._worker import run_case, run_cases, schema, statistics
 
 __all__ = [
     "SweepError",
@@ -216,49 +217,66 @@ def run_sweep(
     return SweepResult(out, len(spec.cases), computed, skipped, elapsed, summary)
 
 
+#: Most cases in one task: large enough that a task's overhead (scheduling, the
+#: model's build on a worker) is shared, small enough that progress is seen and
+#: a failure loses little.
+MAX_BATCH = 16
+
+
+def _batch_size(n_todo: int, n_threads: int) -> int:
+    """Cases per task: about four tasks per worker thread, at most ``MAX_BATCH``."""
+    return max(1, min(MAX_BATCH, -(-n_todo // (4 * max(n_threads, 1)))))
+
+
 def _compute(spec, out, todo: list[Case], scheduler, n_workers, bar: _Progress) -> int:
     from distributed import as_completed
 
     sch = schema(spec)
     recipe = spec.recipe
-    prefix = f"gustwing-case-{recipe.fingerprint[:8]}"
+    prefix = f"gustwing-cases-{recipe.fingerprint[:8]}"
     client, cluster = _client(scheduler, n_workers)
     computed = 0
     try:
         bar.restart()  # the rate counts from here, not from the cluster's start
+        nthreads = sum(client.nthreads().values())
+        size = _batch_size(len(todo), nthreads)
+        batches = [tuple(todo[i : i + size]) for i in range(0, len(todo), size)]
 
         def window() -> int:
             # tasks in flight: a few per worker thread; workers may join later
-            return max(8, 4 * sum(client.nthreads().values()))
+            return max(4, 2 * sum(client.nthreads().values()))
 
-        pending = iter(todo)
-        by_key: dict[str, Case] = {}
+        pending = iter(batches)
+        by_key: dict[str, tuple[Case, ...]] = {}
 
-        def submit(cases: Iterable[Case]) -> list:
+        def submit(group: Iterable[tuple[Case, ...]]) -> list:
             futs = []
-            for c in cases:
-                key = f"{prefix}-{c.case_id}"
-                by_key[key] = c
-                futs.append(client.submit(run_case, recipe, c, key=key, pure=False, retries=0))
+            for b in group:
+                key = f"{prefix}-{b[0].case_id}"
+                by_key[key] = b
+                futs.append(client.submit(run_cases, recipe, b, key=key, pure=False, retries=0))
             return futs
 
-        size, checked = window(), time.monotonic()
-        first = submit([c for _, c in zip(range(size), pending, strict=False)])
+        limit, checked = window(), time.monotonic()
+        first = submit([b for _, b in zip(range(limit), pending, strict=False)])
         in_flight = len(first)
         ac = as_completed(first)
         for fut in ac:
             in_flight -= 1
-            case = by_key.pop(fut.key)
-            if fut.status != "finished":
-                err = fut.exception()
-                raise _failure(case, err) from None
-            _write_part(out, fut.result(), sch)
+            batch = by_key.pop(fut.key)
+            if fut.status != "finished":  # the task itself failed (a worker died)
+                raise _failure(batch[0], fut.exception()) from None
+            rows, failed = fut.result()
             fut.release()
-            computed += 1
-            bar.update()
+            for row in rows:
+                _write_part(out, row, sch)
+                computed += 1
+                bar.update()
+            if failed is not None:
+                raise _failure(*failed) from None
             if time.monotonic() - checked > 5.0:
-                size, checked = window(), time.monotonic()
-            more = [c for _, c in zip(range(max(size - in_flight, 0)), pending, strict=False)]
+                limit, checked = window(), time.monotonic()
+            more = [b for _, b in zip(range(max(limit - in_flight, 0)), pending, strict=False)]
             if more:
                 in_flight += len(more)
                 ac.update(submit(more))

@@ -1,4 +1,4 @@
-"""One case of a sweep, on a worker: simulate it and reduce it to its row."""
+"""Cases of a sweep, on a worker: simulate each and reduce it to its row."""
 
 from __future__ import annotations
 
@@ -73,6 +73,24 @@ def run_case(recipe: Recipe, case: Case) -> dict[str, Any]:
     row.update(statistics(recipe, res))
     row["elapsed_s"] = time.perf_counter() - start
     return row
+
+
+def run_cases(
+    recipe: Recipe, cases: tuple[Case, ...]
+) -> tuple[list[dict[str, Any]], tuple[Case, BaseException] | None]:
+    """Run a batch of cases on one worker: their rows, and the first failure if any.
+
+    One task per batch rather than per case: the worker builds (and compiles) the
+    model once for all of them, and the scheduler's per-task overhead is paid once.
+    The cases before a failure keep their rows, so nothing finished is lost.
+    """
+    rows = []
+    for case in cases:
+        try:
+            rows.append(run_case(recipe, case))
+        except Exception as err:  # reported by the client, naming the case
+            return rows, (case, err)
+    return rows, None
 
 
 def statistics(recipe: Recipe, result) -> dict[str, Any]:
