@@ -19,11 +19,11 @@ import pytest
 pytest.importorskip("distributed")
 pq = pytest.importorskip("pyarrow.parquet")
 
+from gustwing.cli._sweep import add_sweep_parser, cmd_sweep  # noqa: E402
 from gustwing.errors import GustwingError, InputError  # noqa: E402
 from gustwing.models import builtin, load_parameters  # noqa: E402
 from gustwing.simulate import simulate  # noqa: E402
 from gustwing.sweep import SweepError, load_spec, run_sweep  # noqa: E402
-from gustwing.sweep._cli import add_sweep_parser, cmd_sweep  # noqa: E402
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from ..errors import GustwingError, InputError
+from ._args import _floats, _pairs
 
 __all__ = ["main", "build_parser"]
 
@@ -25,31 +25,6 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str):  # type: ignore[override]
         raise InputError(f"{self.prog}: {message}")
-
-
-def _pairs(items: Sequence[str] | None, what: str) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for item in items or []:
-        name, sep, value = item.partition("=")
-        if not sep or not name or not value:
-            raise InputError(f"{what} '{item}': expected NAME=VALUE")
-        out[name.strip()] = value.strip()
-    return out
-
-
-def _floats(items: Sequence[str] | None, what: str) -> dict[str, float]:
-    out = {}
-    for name, value in _pairs(items, what).items():
-        try:
-            v = float(value)
-        except ValueError:
-            raise InputError(
-                f"{what} '{name}={value}': expected a number, found '{value}'"
-            ) from None
-        if not math.isfinite(v):
-            raise InputError(f"{what} '{name}={value}': expected a finite number")
-        out[name] = v
-    return out
 
 
 def _graph(args):
@@ -378,7 +353,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--stall", action="store_true", help="cap a physical lift at stall (nonlinear)"
     )
     model_help = "a model file (TOML) or a built-in model (see 'gustwing models')"
-    from ..sweep._cli import add_sweep_parser
+    from ._sweep import add_sweep_parser
 
     add_sweep_parser(sub, common)
 

@@ -48,9 +48,9 @@ def add_sweep_parser(subparsers, common: argparse.ArgumentParser | None = None):
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run ``gustwing sweep``; returns the exit code (errors are raised)."""
-    from ..cli._main import _floats
-    from ._run import run_sweep
-    from ._spec import load_spec
+    from ..sweep._run import run_sweep
+    from ..sweep._spec import load_spec
+    from ._args import _floats
 
     options = {
         "n_feathers": getattr(args, "feathers", None),
