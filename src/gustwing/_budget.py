@@ -92,6 +92,11 @@ def _human(n: float) -> str:
     raise AssertionError("unreachable")
 
 
+def _count(n: int) -> str:
+    """A count as written, or in powers of ten past a trillion (no 300-digit lines)."""
+    return str(n) if n < 10**12 else f"{float(n):.3g}"
+
+
 def check_allocation(
     what: str, n_samples: int, n_columns: int, *, n_batch: int = 1, hint: str = ""
 ) -> int:
@@ -124,9 +129,9 @@ def check_allocation(
     need = int(n_samples) * max(int(n_columns), 1) * max(int(n_batch), 1) * 8
     budget, origin = memory_budget()
     if need > budget:
-        shape = f"{n_samples} samples x {n_columns} columns"
+        shape = f"{_count(n_samples)} samples x {_count(n_columns)} columns"
         if n_batch > 1:
-            shape = f"{n_batch} records x {shape}"
+            shape = f"{_count(n_batch)} records x {shape}"
         raise InputError(
             f"{what}: {shape} x 8 bytes = {_human(need)}, over the memory budget of "
             f"{_human(budget)} ({origin}); {hint + ', or ' if hint else ''}raise the budget "

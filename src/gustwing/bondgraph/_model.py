@@ -18,6 +18,7 @@ from ._statespace import StateSpace
 from ._structure import Structure, build_structure
 
 if TYPE_CHECKING:
+    from ._compiled import CompiledModel
     from ._graph import BondGraph
     from ._symbolic import Equations
 
@@ -145,7 +146,7 @@ class Model:
         """Elements of each algebraic loop that the linear derivation solved."""
         return tuple(lp.elements for lp in self._linear.loops)
 
-    def linearize(self, x0=None, u0=None) -> StateSpace:
+    def linearize(self, x0=None, u0=None, *, method: str = "compiled") -> StateSpace:
         """Tangent linear model at the operating point ``(x0, u0)``.
 
         Parameters
@@ -154,16 +155,62 @@ class Model:
             Operating point of the states (default: all zero).
         u0 : mapping of input name to value, or array, optional
             Operating point of the inputs (default: all zero).
+        method : {"compiled", "sympy"}
+            ``"compiled"``: the exact sparse Jacobians of :meth:`compiled`
+            (algorithmic differentiation, no SymPy). ``"sympy"``: the reference,
+            every nonlinear term replaced by its SymPy tangent and the result
+            derived as a linear model.
 
         Returns
         -------
         StateSpace
-            In deviation variables, with the same state, input and output names.
+            In deviation variables, with the same state, input and output names
+            (constant sources drop out: their deviation is zero), and the
+            dependent states of storage in derivative causality.
         """
         x = self._vector(x0, self.states, "state")
         u = self._vector(u0, self.inputs, "input")
-        st = linearize_structure(self._structure, x, u)
-        return self._package(derive_linear(st), st, f"{self.name} (linearised)")
+        name = f"{self.name} (linearised)"
+        if method == "sympy":
+            st = linearize_structure(self._structure, x, u)
+            return self._package(derive_linear(st), st, name)
+        if method != "compiled":
+            raise ModelError(
+                f"model '{self.name}': linearize method must be 'compiled' or 'sympy', "
+                f"found {method!r}"
+            )
+        cm = self.compiled()
+        st = self._structure
+        dep = {
+            s: {st.states[j]: float(v) for j, v in enumerate(cm.dependent[i]) if v != 0.0}
+            for i, s in enumerate(st.deriv_state)
+        }
+        return StateSpace(
+            cm.jac_x(0.0, x, u).toarray(),
+            cm.jac_u(0.0, x, u).toarray(),
+            cm.out_jac_x(0.0, x, u).toarray(),
+            cm.out_jac_u(0.0, x, u).toarray(),
+            tuple(st.states),
+            tuple(st.inputs),
+            tuple(st.outputs),
+            dep,
+            name,
+        )
+
+    def compiled(self) -> CompiledModel:
+        """The compiled form: CasADi functions with exact sparse Jacobians (cached).
+
+        Built once per model structure (a model that differs only in parameter
+        values reuses the compiled functions) and bound to this model's values;
+        see :mod:`gustwing.bondgraph._compiled`.
+        """
+        return self._casadi
+
+    @cached_property
+    def _casadi(self) -> CompiledModel:
+        from ._compiled import compile_structure_casadi
+
+        return compile_structure_casadi(self._structure, self.name)
 
     def _vector(self, values, names: tuple[str, ...], what: str) -> np.ndarray:
         if values is None:

@@ -3,8 +3,11 @@
 The wing and the wing with GMS carry the unsteady lift (Küssner for the gust,
 Wagner for the wing's motion) capped at stall, instead of the paper's source of
 flow; the open feathers let their share of the gust through (bilinear, exact).
-Simulated with Radau (the models are stiff: PZT circuits at 6e4 1/s) and the
-tangent at rest as its Jacobian.
+Simulated compiled, by CVODES with the exact sparse Jacobian (the models are
+stiff: PZT circuits at 6e4 1/s); the 1-cosine gust and the latch force that
+follows it reach the integrator as a first-order hold of their values at the
+0.01 s output grid and at the gust's start and end (see
+:mod:`gustwing.simulate._compiled`).
 """
 
 from __future__ import annotations
@@ -95,7 +98,7 @@ def physical_runs(ps: ParameterSet) -> list[PhysicalRun]:
                 _inputs(model, gust, ps),
                 t_end=T_END,
                 dt=DT,
-                method="Radau",
+                method="cvodes",
                 rtol=1e-6,
                 atol=1e-9,
             )

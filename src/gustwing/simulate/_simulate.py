@@ -9,7 +9,6 @@ from itertools import pairwise
 from typing import Any
 
 import numpy as np
-from scipy.integrate import solve_ivp
 from threadpoolctl import threadpool_limits
 
 from .._budget import check_allocation
@@ -23,7 +22,7 @@ __all__ = ["simulate"]
 
 _ODE_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 _IMPLICIT = ("Radau", "BDF", "LSODA")
-_METHODS = ("auto", "exact", *_ODE_METHODS)
+_METHODS = ("auto", "exact", *_ODE_METHODS, "cvodes")
 _PROTOCOL = ("name", "states", "inputs", "outputs", "is_linear", "rhs", "output")
 # a breakpoint this close to a grid time (relative to dt) is taken to be on it:
 # t0 = 0.3 and the grid time 0.30000000000000004 mean the same instant
@@ -45,7 +44,13 @@ def _grid(t_end: Any, dt: Any, n_columns: int = 1, what: str = "simulate") -> np
     dt = _positive(dt, "dt (s)")
     if dt > t_end:
         raise InputError(f"simulate: dt must be <= t_end ({t_end!r} s), found dt = {dt!r} s")
-    n = round(t_end / dt)
+    steps = t_end / dt
+    if not math.isfinite(steps):  # 1e308 / 1e-10: no int to round to
+        raise InputError(
+            f"simulate: t_end/dt = {t_end!r}/{dt!r} is too many steps to count; "
+            "use a larger dt or a shorter t_end"
+        )
+    n = round(steps)
     if abs(n * dt - t_end) > 1e-9 * t_end:
         raise InputError(
             f"simulate: t_end must be a whole number of steps dt, found t_end/dt = "
@@ -238,6 +243,8 @@ def _run_ode(
     jac: np.ndarray | None,
     model: str,
 ) -> np.ndarray:
+    from scipy.integrate import solve_ivp  # here: 1 s of imports the other paths never need
+
     n = x0.size
     x = np.empty((t.size, n))
     if n == 0:
@@ -314,12 +321,20 @@ def _simulate(
         inputs (constant, step, pulse) are held and the others interpolated
         linearly, and steps between grid times are split there, so the result
         is exact for all but sine inputs (second-order accurate in ``dt``).
+        ``"cvodes"``: a bond-graph model compiled (:meth:`Model.compiled`) and
+        integrated by CVODES (stiff BDF, exact sparse Jacobian), run piecewise
+        between the inputs' breakpoints; piecewise-constant inputs are held
+        per piece, the others sampled at the grid and the breakpoints and
+        interpolated linearly in between (first-order hold); see
+        :mod:`gustwing.simulate._compiled`.
         ``"RK45"``, ``"DOP853"``, ``"Radau"``, ``"BDF"``, ``"LSODA"``:
-        :func:`scipy.integrate.solve_ivp`, run piecewise between the inputs'
-        breakpoints. ``"auto"``: ``"exact"`` if the model is linear, else
-        ``"LSODA"`` (which switches itself between stiff and non-stiff).
+        :func:`scipy.integrate.solve_ivp` on the interpretive right-hand side
+        (the reference), run piecewise between the inputs' breakpoints, the
+        inputs evaluated exactly. ``"auto"``: ``"exact"`` if the model is
+        linear, else ``"cvodes"`` for a bond-graph model (one with
+        ``compiled()``) and ``"LSODA"`` for any other.
     rtol, atol : float
-        Relative and absolute tolerances of ``solve_ivp`` (ignored by "exact").
+        Relative and absolute tolerances of the integrator (ignored by "exact").
 
     Returns
     -------
@@ -363,6 +378,17 @@ def _simulate(
         sigs, states, out_names = [by_name[n] for n in ss.inputs], ss.states, ss.outputs
         in_names = ss.inputs
     x0v = _initial(x0, states, model)
+    compiled = getattr(system, "compiled", None)
+    if meth == "cvodes" and (ss is not None or not callable(compiled)):
+        raise InputError(
+            f"{model}: method 'cvodes' needs a bond-graph model (with compiled()), found "
+            f"{type(system).__name__}; use 'exact' or one of {', '.join(_ODE_METHODS)}"
+        )
+    if meth == "cvodes" or (meth == "auto" and not is_linear and callable(compiled)):
+        from ._compiled import simulate_cvodes
+
+        x, y, u = simulate_cvodes(compiled(), sigs, in_names, t, x0v, rtol, atol, model)
+        return SimulationResult(t, x, y, u, states, out_names, in_names, model, "cvodes")
 
     if ss is not None and meth in ("auto", "exact"):
         x, y, u, label = _run_exact(ss, sigs, t, x0v)
