@@ -27,6 +27,12 @@ dist: $(STAMP)
 	$(BIN)/python -m build --outdir dist .
 	$(BIN)/python -m twine check --strict dist/*
 
+# a long fuzz campaign through the command line: FUZZ_CASES mutated inputs, totals printed
+FUZZ_CASES ?= 5000
+FUZZ_SEED  ?= 0
+fuzz: $(STAMP)
+	$(BIN)/python tests/cli/fuzz_campaign.py --cases $(FUZZ_CASES) --seed $(FUZZ_SEED)
+
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks docs
 	$(BIN)/ruff format --check src tests benchmarks
@@ -40,6 +46,12 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_scale.py
 	@echo "== 4: Monte Carlo of 1000 Dryden realisations on Dask (issue 6) =="
 	$(BIN)/python benchmarks/bench_montecarlo.py
+	@echo "== compiled nonlinear path: RHS, Jacobian, physical-loads runs, one CLI run (issue 10) =="
+	$(BIN)/python benchmarks/bench_compiled.py
+	@echo "== a batch of 100 nonlinear 8 s wing runs (issue 10) =="
+	$(BIN)/python benchmarks/bench_batch.py
+	@echo "== start-up of the commands (issue 10) =="
+	$(BIN)/python benchmarks/bench_startup.py
 
 clean:
 	rm -rf $(VENV) results build dist *.egg-info src/*.egg-info .pytest_cache .ruff_cache .hypothesis

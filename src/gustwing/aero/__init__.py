@@ -1,14 +1,35 @@
 """Aerodynamic gust loads: quasi-steady and unsteady (Küssner, Wagner) lift, capped at stall."""
 
-from ._indicial import (
-    KUSSNER,
-    KUSSNER_EXACT,
-    KUSSNER_SEARS_SPARKS,
-    WAGNER,
-    WAGNER_EXACT,
-    IndicialFit,
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from ._indicial import (
+        KUSSNER,
+        KUSSNER_EXACT,
+        KUSSNER_SEARS_SPARKS,
+        WAGNER,
+        WAGNER_EXACT,
+        IndicialFit,
+    )
+    from ._loads import AERO_MODELS, AERO_PARAMETERS, add_gust_load
+
+# loaded on first use: `import gustwing.aero` stays cheap
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "KUSSNER": "._indicial",
+        "KUSSNER_EXACT": "._indicial",
+        "KUSSNER_SEARS_SPARKS": "._indicial",
+        "WAGNER": "._indicial",
+        "WAGNER_EXACT": "._indicial",
+        "IndicialFit": "._indicial",
+        "AERO_MODELS": "._loads",
+        "AERO_PARAMETERS": "._loads",
+        "add_gust_load": "._loads",
+    },
 )
-from ._loads import AERO_MODELS, AERO_PARAMETERS, add_gust_load
 
 __all__ = [
     "AERO_MODELS",

@@ -14,38 +14,81 @@ it can drive a simulation directly; see ``docs/gusts.md``.
 >>> aft = g.delayed(0.05 / 10.0)                # the gust 5 cm further aft
 """
 
-from ..simulate import Constant, Step
-from ._continuous import METHODS, Turbulence
-from ._delay import Delayed, delayed
-from ._discrete import (
-    MilDiscrete,
-    OneMinusCosine,
-    SharpEdged,
-    design_gust_velocity,
-    flight_profile_alleviation,
-    reference_gust_velocity,
-)
-from ._records import GustRecord
-from ._scales import (
-    CONVENTIONS,
-    EXCEEDANCE_PROBABILITY,
-    SEVERITIES,
-    W20_KT,
-    TurbulenceScales,
-    exceedance_sigma,
-    turbulence_scales,
-)
-from ._spec import GUST_KINDS, parse_gust
-from ._spectra import (
-    COMPONENTS,
-    MODELS,
-    dryden_psd,
-    dryden_psd_temporal,
-    forming_filter,
-    forming_filter_psd,
-    turbulence_psd,
-    von_karman_psd,
-    von_karman_psd_temporal,
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from ..simulate import Constant, Step
+    from ._continuous import METHODS, Turbulence
+    from ._delay import Delayed, delayed
+    from ._discrete import (
+        MilDiscrete,
+        OneMinusCosine,
+        SharpEdged,
+        design_gust_velocity,
+        flight_profile_alleviation,
+        reference_gust_velocity,
+    )
+    from ._records import GustRecord
+    from ._scales import (
+        CONVENTIONS,
+        EXCEEDANCE_PROBABILITY,
+        SEVERITIES,
+        W20_KT,
+        TurbulenceScales,
+        exceedance_sigma,
+        turbulence_scales,
+    )
+    from ._spec import GUST_KINDS, parse_gust
+    from ._spectra import (
+        COMPONENTS,
+        MODELS,
+        dryden_psd,
+        dryden_psd_temporal,
+        forming_filter,
+        forming_filter_psd,
+        turbulence_psd,
+        von_karman_psd,
+        von_karman_psd_temporal,
+    )
+
+# SciPy's FFT and filters load on first use: `import gustwing.gusts` stays cheap
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "Constant": "..simulate",
+        "Step": "..simulate",
+        "METHODS": "._continuous",
+        "Turbulence": "._continuous",
+        "Delayed": "._delay",
+        "delayed": "._delay",
+        "MilDiscrete": "._discrete",
+        "OneMinusCosine": "._discrete",
+        "SharpEdged": "._discrete",
+        "design_gust_velocity": "._discrete",
+        "flight_profile_alleviation": "._discrete",
+        "reference_gust_velocity": "._discrete",
+        "GustRecord": "._records",
+        "CONVENTIONS": "._scales",
+        "EXCEEDANCE_PROBABILITY": "._scales",
+        "SEVERITIES": "._scales",
+        "W20_KT": "._scales",
+        "TurbulenceScales": "._scales",
+        "exceedance_sigma": "._scales",
+        "turbulence_scales": "._scales",
+        "GUST_KINDS": "._spec",
+        "parse_gust": "._spec",
+        "COMPONENTS": "._spectra",
+        "MODELS": "._spectra",
+        "dryden_psd": "._spectra",
+        "dryden_psd_temporal": "._spectra",
+        "forming_filter": "._spectra",
+        "forming_filter_psd": "._spectra",
+        "turbulence_psd": "._spectra",
+        "von_karman_psd": "._spectra",
+        "von_karman_psd_temporal": "._spectra",
+    },
 )
 
 __all__ = [

@@ -11,12 +11,42 @@ wing-gms              134  the wing with the GMS (Fig. 11)
 =================  ======  ==================================================
 """
 
-from ._beam import beam_modes, mode_shape, mode_shape_printed, pinned_free_roots
-from ._feather import FEATHER_OUTPUTS, feather, feather_printed
-from ._gms import feather_positions, gms, paper_groups, wing_gms
-from ._params import ParameterSet, default_parameters, load_parameters
-from ._registry import BUILTINS, builtin
-from ._wing import WING_OUTPUTS, wing
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from ._beam import beam_modes, mode_shape, mode_shape_printed, pinned_free_roots
+    from ._feather import FEATHER_OUTPUTS, feather, feather_printed
+    from ._gms import feather_positions, gms, paper_groups, wing_gms
+    from ._params import ParameterSet, default_parameters, load_parameters
+    from ._registry import BUILTINS, builtin
+    from ._wing import WING_OUTPUTS, wing
+
+# the engine and SciPy (beam modes) load on first use: `import gustwing.models` stays cheap
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "beam_modes": "._beam",
+        "mode_shape": "._beam",
+        "mode_shape_printed": "._beam",
+        "pinned_free_roots": "._beam",
+        "FEATHER_OUTPUTS": "._feather",
+        "feather": "._feather",
+        "feather_printed": "._feather",
+        "feather_positions": "._gms",
+        "gms": "._gms",
+        "paper_groups": "._gms",
+        "wing_gms": "._gms",
+        "ParameterSet": "._params",
+        "default_parameters": "._params",
+        "load_parameters": "._params",
+        "BUILTINS": "._registry",
+        "builtin": "._registry",
+        "WING_OUTPUTS": "._wing",
+        "wing": "._wing",
+    },
+)
 
 __all__ = [
     "BUILTINS",

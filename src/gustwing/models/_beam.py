@@ -16,8 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import quad
-from scipy.optimize import brentq
 
 __all__ = [
     "pinned_free_roots",
@@ -35,6 +33,8 @@ def pinned_free_roots(n: int) -> np.ndarray:
     0 to +inf and ``tanh`` < 1, so a bracketing solver (Brent) finds it to machine
     precision.
     """
+    from scipy.optimize import brentq  # here: building the other models needs no SciPy
+
     if n < 0:
         raise ValueError(f"pinned_free_roots: n must be >= 0, found {n}")
     roots = []
@@ -113,6 +113,8 @@ def beam_modes(
     x_force : float
         Position of the point force from the pin [m], ``0 <= x_force <= length``.
     """
+    from scipy.integrate import quad  # here: building the other models needs no SciPy
+
     for name, v in (("EI", EI), ("rhoA", rhoA), ("length", length)):
         if not (np.isfinite(v) and v > 0):
             raise ValueError(f"beam_modes: {name} must be a positive number, found {v}")

@@ -5,25 +5,55 @@
 >>> result["M.v"]  # doctest: +SKIP
 """
 
-from ._fast import FastLTI, simulate_fast
-from ._lti import simulate_lti
-from ._result import SimulationResult
-from ._signals import (
-    Constant,
-    Pulse,
-    Ramp,
-    Signal,
-    Sine,
-    Step,
-    TimeSeries,
-    as_signal,
-    parse_signal,
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from ._batch import simulate_batch
+    from ._fast import FastLTI, simulate_fast
+    from ._lti import simulate_lti
+    from ._result import SimulationResult
+    from ._signals import (
+        Constant,
+        Pulse,
+        Ramp,
+        Signal,
+        Sine,
+        Step,
+        TimeSeries,
+        as_signal,
+        parse_signal,
+    )
+    from ._simulate import simulate
+    from ._sparse import simulate_sparse
+
+# SciPy's integrators and linear algebra load on first use: `import gustwing.simulate` stays cheap
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "FastLTI": "._fast",
+        "simulate_fast": "._fast",
+        "simulate_lti": "._lti",
+        "SimulationResult": "._result",
+        "Constant": "._signals",
+        "Pulse": "._signals",
+        "Ramp": "._signals",
+        "Signal": "._signals",
+        "Sine": "._signals",
+        "Step": "._signals",
+        "TimeSeries": "._signals",
+        "as_signal": "._signals",
+        "parse_signal": "._signals",
+        "simulate": "._simulate",
+        "simulate_batch": "._batch",
+        "simulate_sparse": "._sparse",
+    },
 )
-from ._simulate import simulate
-from ._sparse import simulate_sparse
 
 __all__ = [
     "simulate",
+    "simulate_batch",
     "SimulationResult",
     "Signal",
     "Constant",

@@ -29,7 +29,14 @@ with far fewer, far larger operations:
 * **chunking and threads** -- long records are processed in time chunks (the
   states carried over), so that the temporaries stay small and in cache; the
   records of a batch are shared out over the CPU cores (numpy releases the GIL
-  in its loops), with BLAS on one thread (its matrices are small).
+  in its loops), with BLAS on one thread (its matrices are small). One long
+  record steps its states on one thread while an idle core, if there is one,
+  computes the outputs of the chunks already stepped through.
+* **inputs that share directions** -- where many inputs enter through few
+  directions (forces on one mass), the engine sees only those directions.
+* **a cache of builds** -- a build is kept, by the contents of the matrices, the
+  step, the holds and the method, so that simulating one model again (a sweep, a
+  script) does not build it again.
 
 All of this is exact in exact arithmetic; in floating point the response agrees
 with :func:`scipy.signal.lsim` to about ``1e-10`` of its scale or better.
@@ -37,7 +44,11 @@ with :func:`scipy.signal.lsim` to about ``1e-10`` of its scale or better.
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import math
+import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -49,7 +60,7 @@ from .._budget import check_allocation
 from ..bondgraph._statespace import StateSpace
 from ..errors import InputError, ModelError
 from ._fast_channels import DECOUPLE_TOL, _decouple, _describe, _group_channels
-from ._fast_drive import _one_blas_thread, _run_full, _run_groups, _workers
+from ._fast_drive import _idle_cores, _one_blas_thread, _run_full, _run_groups, _workers
 from ._fast_engine import _Dyn, _engines
 from ._fast_modal import COND_MAX, RECON_TOL, _real_modal
 from ._lti import discretise
@@ -58,6 +69,28 @@ __all__ = ["FastLTI", "simulate_fast", "COND_MAX", "RECON_TOL", "DECOUPLE_TOL"]
 
 # batches of at least this many samples (all records) are shared out over the cores
 _MIN_THREAD_SAMPLES = 200_000
+# one long record whose simulation takes at least this many flops has its outputs
+# computed on a pool of threads (about 30 ms of work on one core: the threads' start
+# and the hand-over of each chunk are paid many times over)
+_MIN_PIPELINE_FLOPS = 5e8
+
+# Built models, by the contents of their matrices, the step, the holds and the method:
+# a sweep or a script simulates the same model many times, and a build (the matrix
+# exponential, the eigenbasis, the channel search) costs as much as a long simulation.
+# Models up to _CACHE_STATES states only: larger ones' engines hold large tables.
+_CACHE: OrderedDict[bytes, Any] = OrderedDict()
+_CACHE_SIZE = 8
+_CACHE_STATES = 1000
+_CACHE_LOCK = threading.Lock()
+
+
+def _cache_key(ss: StateSpace, dt: float, holds: tuple[str, ...], method: str) -> bytes:
+    h = hashlib.blake2b(digest_size=16)
+    for M in (ss.A, ss.B, ss.C, ss.D):
+        h.update(repr(M.shape).encode())
+        h.update(np.ascontiguousarray(M, dtype=float).tobytes())
+    h.update(repr((float(dt), holds, method)).encode())
+    return h.digest()
 
 
 # -- argument checks -------------------------------------------------------------------
@@ -143,6 +176,10 @@ class FastLTI:
     ) -> FastLTI:
         """Discretise ``ss`` over steps of ``dt`` and prepare the fast recurrence.
 
+        The last builds (of models up to 1000 states) are cached by the contents of
+        the matrices, ``dt``, ``hold`` and ``method``: building the same model again
+        costs a hash of its matrices.
+
         Parameters
         ----------
         ss : StateSpace
@@ -187,6 +224,13 @@ class FastLTI:
         n, m = ss.B.shape
         p = ss.C.shape[0]
         holds = _check_holds(hold, m, where)
+        ckey = _cache_key(ss, dt, holds, key) if n <= _CACHE_STATES else None
+        with _CACHE_LOCK:
+            hit = _CACHE.get(ckey) if ckey is not None else None
+            if hit is not None:
+                _CACHE.move_to_end(ckey)
+        if hit is not None:  # the same matrices: only the names may differ
+            return dataclasses.replace(hit, ss=ss)
         Ad, Bd0, Bd1 = discretise(ss.A, ss.B, dt, holds)
         # first-order hold as a zero-order-hold system in xi = x - Bd1 u:
         # xi[k+1] = Ad xi[k] + (Bd0 + Ad Bd1) u[k], y = C xi + (D + C Bd1) u
@@ -226,7 +270,8 @@ class FastLTI:
                 groups = _group_channels(channels)
                 cost = sum(g.copies * g.engine.flops_per_sample() for g in groups)
                 cost += 2 * (m * m + p * p)
-                if cost < 0.8 * parts["out"].flops_per_sample():
+                full = parts["out"].flops_per_sample() + parts["inputs"].flops_per_sample(m)
+                if cost < 0.8 * full:
                     parts["groups"] = groups
                     reason += "; " + _describe(channels)
                     chans = tuple(
@@ -242,7 +287,13 @@ class FastLTI:
             dyn = _Dyn("dense", P=Ad.T.copy())
             parts.update(T=np.eye(n), scale=np.ones(n), Bm1=Bd1)
             parts.update(_engines(dyn, Bh, ss.C.copy(), Dh, np.eye(n), Bd1))
-        return cls(ss, dt, holds, method_, reason, chans, float(cond), parts)
+        built = cls(ss, dt, holds, method_, reason, chans, float(cond), parts)
+        if ckey is not None:
+            with _CACHE_LOCK:
+                _CACHE[ckey] = built
+                while len(_CACHE) > _CACHE_SIZE:
+                    _CACHE.popitem(last=False)
+        return built
 
     def simulate(
         self,
@@ -316,16 +367,19 @@ class FastLTI:
         y = np.empty((nbt, n_t, p))
         x = np.empty((nbt, n_t, n)) if states else None
 
-        def run(a: int, b: int) -> None:
+        def run(a: int, b: int, pool: ThreadPoolExecutor | None = None) -> None:
             xa = None if x0 is None else x0[a:b]
-            if states or "groups" not in self._parts:
-                _run_full(self._parts, u[a:b], xa, y[a:b], None if x is None else x[a:b])
+            if full_path:
+                xs = None if x is None else x[a:b]
+                _run_full(self._parts, u[a:b], xa, y[a:b], xs, pool)
             else:
                 _run_groups(self._parts, u[a:b], xa, y[a:b])
 
         # records are independent: share them out over the cores (numpy releases the
         # GIL in its loops and matrix products)
-        workers = min(nbt, _workers()) if nbt * n_t >= _MIN_THREAD_SAMPLES else 1
+        big = nbt * n_t >= _MIN_THREAD_SAMPLES
+        full_path = states or "groups" not in self._parts
+        workers = min(nbt, _workers()) if big else 1
         # the matrix products are small: on one BLAS thread each (more threads only
         # contend, the more so on a busy machine), the records over the cores
         with _one_blas_thread():
@@ -333,11 +387,20 @@ class FastLTI:
                 cuts = np.linspace(0, nbt, workers + 1).round().astype(int)
                 with ThreadPoolExecutor(workers) as pool:
                     list(pool.map(run, cuts[:-1], cuts[1:]))
+            elif full_path and self._pipelined(nbt * n_t) and _idle_cores() >= 1:
+                # one long record: the states are sequential, but the outputs of the
+                # chunks already stepped through can be computed on an idle core (on
+                # a busy one the threads only contend: measured 30 % slower)
+                with ThreadPoolExecutor(2) as pool:
+                    run(0, nbt, pool)
             else:
                 run(0, nbt)
         if single:
             return (None if x is None else x[0]), y[0]
         return x, y
+
+    def _pipelined(self, samples: int) -> bool:
+        return samples * self._parts["out"].flops_per_sample() >= _MIN_PIPELINE_FLOPS
 
 
 def simulate_fast(

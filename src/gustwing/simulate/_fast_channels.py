@@ -244,12 +244,24 @@ def _decouple(
     if not best_err <= DECOUPLE_TOL * total:
         return None, f"the channel decomposition would leave out {best_err / total:.2g} of the map"
     channels = []
+    # each block's part of every residue, decomposed in one call per kind (a stacked
+    # SVD runs the same LAPACK routine per matrix: the same factors, without a Python
+    # call per block and eigenvalue; hundreds of them on wing-gms)
+    kinds = {
+        kd: [i for i, g in enumerate(groups) if (g[0] == "real") == (kd == "real")]
+        for kd in ("real", "upper")
+    }
+    stacks = {kd: np.stack([groups[i][2] for i in idx]) for kd, idx in kinds.items() if idx}
     for qo, qi in best:
         pb, mb = qo.shape[1], qi.shape[1]
         lr, kr, Br, Cr = [], [], [], []
         lc, kc, Bc, Cc = [], [], [], []
-        for w, (kind, mu, R, kappa, _) in zip(weight, groups, strict=True):
-            U_, sv_, Vh = np.linalg.svd(qo.T @ R @ qi, full_matrices=False)
+        svd_of: dict[int, tuple] = {}
+        for kd, st in stacks.items():
+            factors = np.linalg.svd(qo.T @ st @ qi, full_matrices=False)
+            svd_of.update({gi: tuple(f[j] for f in factors) for j, gi in enumerate(kinds[kd])})
+        for gi, (w, (kind, mu, _R, kappa, _)) in enumerate(zip(weight, groups, strict=True)):
+            U_, sv_, Vh = svd_of[gi]
             for k in np.flatnonzero(w * sv_ > _DROP_TOL * total):
                 r = math.sqrt(sv_[k])
                 if kind == "real":
@@ -343,8 +355,9 @@ def _group_channels(channels: list[_Channel]) -> list[_Group]:
             # identical channels (of a symmetric model) share one engine
             todo, singles = [_canonical_siso(c) for c in chs], []
             while todo:
-                same = [c for c in todo if _same(todo[0], c)]
-                todo = [c for c in todo if not _same(todo[0], c)]
+                flags = [_same(todo[0], c) for c in todo]  # once per pair
+                same = [c for c, f in zip(todo, flags, strict=True) if f]
+                todo = [c for c, f in zip(todo, flags, strict=True) if not f]
                 if len(same) == 1:
                     singles.extend(same)
                     continue

@@ -7,16 +7,20 @@ the decoupled channels' engines; and the thread settings they run under.
 from __future__ import annotations
 
 import os
+from collections import deque
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
 from ._fast_channels import _Group
-from ._fast_engine import _Engine, _scale_modal
+from ._fast_engine import _Engine, _InputMap, _scale_modal
 
 # bytes of temporaries per chunk of samples
 _CHUNK_BYTES = 16 * 2**20
 _MIN_CHUNK_SAMPLES = 4096
+# chunks whose outputs may wait for a thread of the pool (their states are held)
+_IN_FLIGHT = 4
 
 
 def _modal_start(
@@ -32,28 +36,74 @@ def _modal_start(
     return s
 
 
-def _run_full(parts: dict, u, x0, y, x) -> None:
-    eng: _Engine = parts["states" if x is not None else "out"]
+def _run_full(parts: dict, u, x0, y, x, pool: ThreadPoolExecutor | None = None) -> None:
+    """Simulate through one engine, in chunks of records and samples. With a ``pool``,
+    the outputs of each chunk are computed on its threads while this one goes on with
+    the states of the next chunks (the only sequential part)."""
+    eng: _Engine = parts["states"].get() if x is not None else parts["out"]
+    imap: _InputMap = parts["inputs"]
     nbt, n_t, m = u.shape
-    p, L = y.shape[2], eng.L
+    p, L, me = y.shape[2], eng.L, eng.m
     R, Tc = _chunks(nbt, n_t, eng.floats_per_sample() + m + eng.p, 64)
     foh = bool(parts["foh"].any())
-    for r0 in range(0, nbt, R):
-        r1 = min(nbt, r0 + R)
-        rr = r1 - r0
-        s0 = _modal_start(parts, u[r0:r1, 0], None if x0 is None else x0[r0:r1], foh)
-        s = None if s0 is None else s0[None]
-        for k0 in range(0, n_t, Tc):
-            k1 = min(n_t, k0 + Tc)
-            tc, nb = k1 - k0, -(-(k1 - k0) // L)
-            Ub = np.empty((1, rr, nb * L, m))
-            Ub[0, :, :tc] = u[r0:r1, k0:k1]
-            Ub[0, :, tc:] = 0.0
-            Y, s = eng.run(Ub.reshape(1, rr, nb, L * m), s, rr, nb)
-            Y = Y.reshape(rr, nb * L, eng.p)[:, :tc]
-            y[r0:r1, k0:k1] = Y[..., :p]
-            if x is not None:
-                x[r0:r1, k0:k1] = Y[..., p:]
+    if eng.n == 0:
+        pool = None
+    pending: deque[Future] = deque()
+
+    def target(r0: int, r1: int, k0: int, k1: int, nb: int) -> np.ndarray | None:
+        """Where the engine may write the outputs itself: a record's whole blocks."""
+        if x is None and r1 - r0 == 1 and k1 - k0 == nb * L:
+            return y[r0, k0:k1].reshape(nb, L * p)
+        return None
+
+    def finish(Y: np.ndarray, r0: int, r1: int, k0: int, k1: int, nb: int) -> None:
+        Y = Y.reshape(r1 - r0, nb * L, eng.p)[:, : k1 - k0]
+        y[r0:r1, k0:k1] = Y[..., :p]
+        if x is not None:
+            x[r0:r1, k0:k1] = Y[..., p:]
+
+    def outputs_then_finish(buf, Ub, r0: int, r1: int, k0: int, k1: int, nb: int) -> None:
+        out = target(r0, r1, k0, k1, nb)
+        Y = eng.outputs(buf, Ub, nb, out)
+        if Y is not out:  # else written in place
+            finish(Y, r0, r1, k0, k1, nb)
+
+    try:
+        for r0 in range(0, nbt, R):
+            r1 = min(nbt, r0 + R)
+            rr = r1 - r0
+            s0 = _modal_start(parts, u[r0:r1, 0], None if x0 is None else x0[r0:r1], foh)
+            s = None if s0 is None else s0[None]
+            for k0 in range(0, n_t, Tc):
+                k1 = min(n_t, k0 + Tc)
+                tc, nb = k1 - k0, -(-(k1 - k0) // L)
+                uc = u[r0:r1, k0:k1]
+                if imap.R is None and tc == nb * L:
+                    Ub = uc.reshape(1, rr, nb, L * me)  # whole blocks: a view, no copy
+                else:
+                    Ub = np.empty((1, rr, nb * L, me))
+                    if imap.R is None:
+                        Ub[0, :, :tc] = uc
+                    else:  # the few input directions the engine needs
+                        np.matmul(uc, imap.RT, out=Ub[0, :, :tc])
+                    Ub[0, :, tc:] = 0.0
+                    Ub = Ub.reshape(1, rr, nb, L * me)
+                if eng.n == 0:  # feed-through only
+                    Y, s = eng.run(Ub, s, rr, nb)
+                    finish(Y, r0, r1, k0, k1, nb)
+                    continue
+                buf, s = eng.states(Ub, s, rr, nb)
+                if pool is None:
+                    outputs_then_finish(buf, Ub, r0, r1, k0, k1, nb)
+                    continue
+                pending.append(pool.submit(outputs_then_finish, buf, Ub, r0, r1, k0, k1, nb))
+                while len(pending) > _IN_FLIGHT:  # bounded memory
+                    pending.popleft().result()
+    except BaseException:
+        wait(pending)  # no thread may write into y once the caller has it back
+        raise
+    for f in pending:
+        f.result()
 
 
 def _run_groups(parts: dict, u, x0, y) -> None:
@@ -65,6 +115,10 @@ def _run_groups(parts: dict, u, x0, y) -> None:
         fps += full.floats_per_sample()
     R, Tc = _chunks(nbt, n_t, fps, 64)
     foh = parts["foh"]
+    # every channel's outputs side by side, then one product to the model's outputs (a
+    # product per channel has a short inner dimension, and each adds a pass over y)
+    qout = [g.qoutT if g.engine.p == 1 else g.qoutT.reshape(-1, y.shape[2]) for g in groups]
+    Q = np.vstack(qout) if qout else np.zeros((0, y.shape[2]))
     for r0 in range(0, nbt, R):
         r1 = min(nbt, r0 + R)
         rr = r1 - r0
@@ -85,6 +139,8 @@ def _run_groups(parts: dict, u, x0, y) -> None:
             tc = k1 - k0
             uc = u[r0:r1, k0:k1]
             yc = y[r0:r1, k0:k1]
+            Z = np.empty((rr, tc, Q.shape[0]))
+            col = 0
             for i, g in enumerate(groups):
                 eng, nch = g.engine, g.qin.shape[0]
                 L, nb = eng.L, -(-tc // eng.L)
@@ -99,17 +155,14 @@ def _run_groups(parts: dict, u, x0, y) -> None:
                 Ub = Ub.reshape(eng.G, g.copies * rr, nb, L * eng.m)
                 Y, st[i] = eng.run(Ub, st[i], g.copies * rr, nb)
                 Y = Y.reshape(nch, rr, nb * L, eng.p)[:, :, :tc]
-                if eng.p == 1:  # (tc, channels) @ (channels, p) per record
-                    terms = [(Y[..., 0].transpose(1, 2, 0), g.qoutT)]
+                if eng.p == 1:  # the channels' single outputs, sample by sample
+                    Z[..., col : col + nch] = Y[..., 0].transpose(1, 2, 0)
                 else:
-                    terms = [(Y[c], g.qoutT[c]) for c in range(nch)]
-                for j, (a, b) in enumerate(terms):
-                    if i == 0 and j == 0:
-                        np.matmul(a, b, out=yc)
-                    else:
-                        yc += a @ b
-            if not groups:
-                y[r0:r1, k0:k1] = 0.0
+                    Z[..., col : col + nch * eng.p] = Y.transpose(1, 2, 0, 3).reshape(
+                        rr, tc, nch * eng.p
+                    )
+                col += nch * eng.p
+            np.matmul(Z, Q, out=yc)  # zero without groups
             if sf is not None:
                 L, nb = full.L, -(-tc // full.L)
                 Yf, sf = full.run(None, sf, rr, nb)
@@ -133,6 +186,16 @@ def _workers() -> int:
     except (AttributeError, OSError):  # pragma: no cover - not Linux
         k = os.cpu_count() or 1
     return max(1, min(k, 8))
+
+
+def _idle_cores() -> int:
+    """Cores of this process's share that the rest of the machine leaves idle, by the
+    1-minute load average (which counts this process too, when it has been running)."""
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # pragma: no cover - not Unix
+        return 0
+    return max(0, int(_workers() - load))
 
 
 def _chunks(n_rows: int, n_t: int, floats_per_sample: float, align: int) -> tuple[int, int]:

@@ -9,9 +9,11 @@ block from matrix products.
 from __future__ import annotations
 
 import math
+import threading
 from typing import Any
 
 import numpy as np
+from scipy.linalg import blas
 
 # weight of the recurrence against the Toeplitz products in the choice of block length
 _L_WORK = 100
@@ -190,23 +192,49 @@ class _Engine:
         (None: zero) from start states ``s0`` ``(G, R, n)`` (None: zero), and the
         states after the last block."""
         G, n, L, p = self.G, self.n, self.L, self.p
-        forced = Ub is not None and self.m > 0
         if n == 0:
+            forced = Ub is not None and self.m > 0
             Y = Ub @ self.Tt[:, None] if forced else np.zeros((G, R, nb, L * p))
             return Y, np.zeros((G, R, 0))
+        buf, end = self.states(Ub, s0, R, nb)
+        return self.outputs(buf, Ub, nb), end
+
+    def states(
+        self, Ub: np.ndarray | None, s0: np.ndarray | None, R: int, nb: int
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The sequential part of :meth:`run` (``n > 0``): the states at the block starts,
+        ``buf[:, :, :nb]``, and after the last block."""
+        G, n = self.G, self.n
         L2, nsb = self._layout(nb)
         buf = np.empty((G, R, L2 * nsb + 1, n))
         buf[:, :, 0] = 0.0 if s0 is None else s0
-        if forced:
+        if Ub is not None and self.m > 0:
             np.matmul(Ub, self.Gam[:, None], out=buf[:, :, 1 : nb + 1])
         else:
             buf[:, :, 1 : nb + 1] = 0.0
         buf[:, :, nb + 1 :] = 0.0
         self._chain(buf, L2, nsb)
+        return buf, buf[:, :, nb].copy()
+
+    def outputs(
+        self, buf: np.ndarray, Ub: np.ndarray | None, nb: int, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """The rest of :meth:`run`, independent from block to block: the outputs. With
+        ``out`` (one channel, one record: ``(nb, L p)``, C-ordered), written there."""
+        forced = Ub is not None and self.m > 0
+        if out is not None and self.G == 1 and buf.shape[1] == 1:
+            np.matmul(buf[0, 0, :nb], self.O[0], out=out)
+            if forced:
+                # out += Ub Tt without a temporary: out^T += Tt^T Ub^T on the transposes,
+                # which are Fortran-ordered, so that BLAS accumulates in place
+                got = blas.dgemm(1.0, self.Tt[0].T, Ub[0, 0].T, 1.0, out.T, overwrite_c=1)
+                if not np.shares_memory(got, out):  # pragma: no cover - a copy was made
+                    out[...] = got.T
+            return out
         Y = np.matmul(buf[:, :, :nb], self.O[:, None])
         if forced:
             Y += Ub @ self.Tt[:, None]
-        return Y, buf[:, :, nb].copy()
+        return Y
 
     def _chain(self, buf: np.ndarray, L2: int, nsb: int) -> None:
         """On entry ``buf[:, :, 0]`` = start states and ``buf[:, :, 1 + b]`` = increments
@@ -264,12 +292,101 @@ class _Engine:
         return got
 
 
-def _engines(dyn: _Dyn, Bm, Cm, Dh, Xout, Bx) -> dict[str, _Engine]:
-    """Engines for the outputs, and for the outputs with the states appended."""
+# -- the inputs an engine sees -----------------------------------------------------------
+
+# an input compression must reproduce each matrix it maps to this, relative to its norm
+# (measured on wing-gms, whose 65 inputs span 50 directions: reproduced to 1e-15 .. 1e-14)
+_COMPRESS_TOL = 1e-12
+# ... and is used only where it saves at least this share of the flops
+_COMPRESS_GAIN = 0.7
+
+
+class _InputMap:
+    """The engine's inputs from the model's: ``v = u R^T``, ``R`` with orthonormal rows
+    spanning the input directions that reach the states and outputs (several inputs
+    entering one equation, as forces on one mass), or None: all of ``u``."""
+
+    def __init__(self, R: np.ndarray | None) -> None:
+        self.R = R
+        self.RT = None if R is None else np.ascontiguousarray(R.T)
+
+    def flops_per_sample(self, m: int) -> float:
+        return 2.0 * m * self.R.shape[0] if self.R is not None else 0.0
+
+
+def _compression(blocks: list[np.ndarray]) -> np.ndarray | None:
+    """Orthonormal rows spanning the input directions (columns) that ``blocks`` use, or
+    None if that is all of them or a block would not be reproduced to _COMPRESS_TOL."""
+    m = blocks[0].shape[1]
+    parts = [b / nb for b in blocks if (nb := float(np.linalg.norm(b))) > 0]
+    if not parts or m < 2:
+        return None
+    _, sv, vt = np.linalg.svd(np.vstack(parts), full_matrices=False)
+    r = int(np.sum(sv > _COMPRESS_TOL * sv[0]))
+    if r >= m:
+        return None
+    R = vt[:r]
+    for b in parts:  # normalised: the check is relative
+        if np.linalg.norm(b - (b @ R.T) @ R) > _COMPRESS_TOL:
+            return None
+    return R
+
+
+def _engine_flops(m: int, p: int, n: int, dense: bool) -> float:
+    """Flops per sample of one engine (see :meth:`_Engine.flops_per_sample`)."""
+    L = _choose_L(m, p, n, dense)
+    chain = (2 * n * n if dense or n <= _SMALL_MODAL else 8 * n) / L
+    return 2 * m * n + 2 * p * n + 2 * L * m * p + chain
+
+
+def _input_map(Bm, Dh, Bx, dense: bool) -> tuple[_InputMap, np.ndarray, np.ndarray, np.ndarray]:
+    """The :class:`_InputMap` for an engine with input matrix ``Bm``, feed-through ``Dh``
+    and state feed-through ``Bx``, and those matrices as the engine then sees them.
+
+    The inputs are compressed only where that saves a good part of the work: the extra
+    product with ``R`` has a short inner dimension, which BLAS runs slowly, and costs a
+    pass over the inputs. (Measured on wing-gms with every input: its 65 inputs reach
+    the states through 33 directions and the outputs through 50; through 33, with the
+    model's sparse ``D`` applied beside the engine, 23 % fewer flops took 20 % longer.)
+    """
+    n, m = Bm.shape
+    p = Dh.shape[0]
+    R = _compression([Bm, Dh, Bx])
+    if R is not None:
+        r = R.shape[0]
+        cost = 2.0 * m * r + _engine_flops(r, p, n, dense)
+        if cost < _COMPRESS_GAIN * _engine_flops(m, p, n, dense):
+            return _InputMap(R), Bm @ R.T, Dh @ R.T, Bx @ R.T
+    return _InputMap(None), Bm, Dh, Bx
+
+
+class _LazyEngine:
+    """An engine built on first use (the one with the states appended is needed only
+    when the states are asked for)."""
+
+    def __init__(self, *args) -> None:
+        self._args: tuple | None = args
+        self._engine: _Engine | None = None
+        self._lock = threading.Lock()
+
+    def get(self) -> _Engine:
+        with self._lock:  # the records of a batch run on several threads
+            if self._engine is None:
+                assert self._args is not None
+                self._engine = _Engine(*self._args)
+                self._args = None
+            return self._engine
+
+
+def _engines(dyn: _Dyn, Bm, Cm, Dh, Xout, Bx) -> dict[str, Any]:
+    """Engines for the outputs, and (built on first use) for the outputs with the states
+    appended, and the input map they share."""
     n, m = Bm.shape
     p = Cm.shape[0]
     dense = dyn.kind == "dense"
+    imap, Bm, Dh, Bx = _input_map(Bm, Dh, Bx, dense)
+    m = Bm.shape[1]
     out = _Engine(dyn, Bm[None], Cm[None], Dh[None], _choose_L(m, p, n, dense))
     Ce, De = np.vstack([Cm, Xout]), np.vstack([Dh, Bx])
-    st = _Engine(dyn, Bm[None], Ce[None], De[None], _choose_L(m, p + n, n, dense))
-    return {"out": out, "states": st}
+    st = _LazyEngine(dyn, Bm[None], Ce[None], De[None], _choose_L(m, p + n, n, dense))
+    return {"out": out, "states": st, "inputs": imap}

@@ -14,8 +14,34 @@ the done ones on a re-run, and ends with ``results.parquet`` and
 >>> result.summary["outputs"]["z"]["peak"]  # doctest: +SKIP
 """
 
-from ._run import SweepError, SweepResult, read_results, run_case, run_sweep, schema, statistics
-from ._spec import DISTRIBUTIONS, Case, Recipe, SweepSpec, case_id, load_spec, parse_spec
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from ._run import SweepError, SweepResult, read_results, run_case, run_sweep, schema, statistics
+    from ._spec import DISTRIBUTIONS, Case, Recipe, SweepSpec, case_id, load_spec, parse_spec
+
+# Dask, pyarrow and the engine load on first use: `import gustwing.sweep` stays cheap
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "SweepError": "._run",
+        "SweepResult": "._run",
+        "read_results": "._run",
+        "run_case": "._run",
+        "run_sweep": "._run",
+        "schema": "._run",
+        "statistics": "._run",
+        "DISTRIBUTIONS": "._spec",
+        "Case": "._spec",
+        "Recipe": "._spec",
+        "SweepSpec": "._spec",
+        "case_id": "._spec",
+        "load_spec": "._spec",
+        "parse_spec": "._spec",
+    },
+)
 
 __all__ = [
     "DISTRIBUTIONS",
