@@ -22,6 +22,7 @@ PACKAGES = (
     "gustwing.experiments",
     "gustwing.gusts",
     "gustwing.models",
+    "gustwing.signals",
     "gustwing.simulate",
     "gustwing.sweep",
 )

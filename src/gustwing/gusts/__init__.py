@@ -3,7 +3,7 @@
 Discrete gusts (CS/FAR 25.341(a), MIL-F-8785C sec. 3.7.4), continuous Dryden
 and von Kármán turbulence (MIL-F-8785C sec. 3.7.2, MIL-HDBK-1797), their
 intensities and scale lengths, measured records, and the command-line form
-``KIND:key=value,...``. Every gust is a :class:`~gustwing.simulate.Signal`, so
+``KIND:key=value,...``. Every gust is a :class:`~gustwing.signals.Signal`, so
 it can drive a simulation directly; see ``docs/gusts.md``.
 
 >>> from gustwing.gusts import OneMinusCosine, Turbulence, parse_gust
@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 from .._lazy import lazy_exports
 
 if TYPE_CHECKING:
-    from ..simulate import Constant, Step
+    from ..signals import Constant, Step
     from ._continuous import METHODS, Turbulence
     from ._delay import Delayed, delayed
     from ._discrete import (
@@ -40,7 +40,7 @@ if TYPE_CHECKING:
         exceedance_sigma,
         turbulence_scales,
     )
-    from ._spec import GUST_KINDS, parse_gust
+    from ._spec import GUST_KINDS, parse_gust, register_gust_signals
     from ._spectra import (
         COMPONENTS,
         MODELS,
@@ -57,8 +57,8 @@ if TYPE_CHECKING:
 __getattr__, __dir__ = lazy_exports(
     __name__,
     {
-        "Constant": "..simulate",
-        "Step": "..simulate",
+        "Constant": "..signals",
+        "Step": "..signals",
         "METHODS": "._continuous",
         "Turbulence": "._continuous",
         "Delayed": "._delay",
@@ -79,6 +79,7 @@ __getattr__, __dir__ = lazy_exports(
         "turbulence_scales": "._scales",
         "GUST_KINDS": "._spec",
         "parse_gust": "._spec",
+        "register_gust_signals": "._spec",
         "COMPONENTS": "._spectra",
         "MODELS": "._spectra",
         "dryden_psd": "._spectra",
@@ -118,6 +119,7 @@ __all__ = [
     "Delayed",
     "delayed",
     "parse_gust",
+    "register_gust_signals",
     # constants
     "MODELS",
     "COMPONENTS",

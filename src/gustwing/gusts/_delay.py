@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ..simulate import Constant, Pulse, Ramp, Signal, Step, TimeSeries
+from ..signals import Constant, Pulse, Ramp, Signal, Step, TimeSeries
 from ._checks import finite
 
 __all__ = ["Delayed", "delayed"]

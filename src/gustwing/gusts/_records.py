@@ -10,7 +10,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import InputError
-from ..simulate import TimeSeries
+from ..signals import TimeSeries
 from ._checks import finite, positive
 
 __all__ = ["GustRecord"]

@@ -28,8 +28,8 @@ from __future__ import annotations
 from typing import Any
 
 from ..errors import InputError
-from ..simulate import Constant, Signal, Step
-from ..simulate._signals import _number as signal_number
+from ..signals import Constant, Signal, Step
+from ..signals._signals import _number as signal_number
 from ._continuous import Turbulence
 from ._discrete import MilDiscrete, OneMinusCosine, SharpEdged
 from ._records import GustRecord
@@ -238,3 +238,18 @@ def _turbulence(kind: str, a: dict[str, Any], where: str) -> Turbulence:
         convention=a.get("convention", "mil-f-8785c"),
         **common,
     )
+
+
+def register_gust_signals() -> None:
+    """Make the gust and turbulence kinds known to :func:`gustwing.signals.parse_signal`.
+
+    ``step`` and ``constant`` stay the signals' own (the same meaning); every other
+    kind of :data:`GUST_KINDS` is parsed by :func:`parse_gust`.
+    """
+    from ..signals._signals import _EXTRA_KINDS, register_kinds
+
+    if "dryden" not in _EXTRA_KINDS:
+        register_kinds({k: parse_gust for k in GUST_KINDS if k not in ("step", "constant", "csv")})
+
+
+register_gust_signals()

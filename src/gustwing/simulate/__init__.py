@@ -10,21 +10,12 @@ from typing import TYPE_CHECKING
 from .._lazy import lazy_exports
 
 if TYPE_CHECKING:
+    from ..signals import Constant, Pulse, Ramp, Signal, Sine, Step, TimeSeries
     from ._batch import simulate_batch
     from ._fast import FastLTI, simulate_fast
     from ._lti import simulate_lti
     from ._result import SimulationResult
-    from ._signals import (
-        Constant,
-        Pulse,
-        Ramp,
-        Signal,
-        Sine,
-        Step,
-        TimeSeries,
-        as_signal,
-        parse_signal,
-    )
+    from ._signals import as_signal, parse_signal
     from ._simulate import simulate
     from ._sparse import simulate_sparse
 
@@ -36,13 +27,13 @@ __getattr__, __dir__ = lazy_exports(
         "simulate_fast": "._fast",
         "simulate_lti": "._lti",
         "SimulationResult": "._result",
-        "Constant": "._signals",
-        "Pulse": "._signals",
-        "Ramp": "._signals",
-        "Signal": "._signals",
-        "Sine": "._signals",
-        "Step": "._signals",
-        "TimeSeries": "._signals",
+        "Constant": "..signals",
+        "Pulse": "..signals",
+        "Ramp": "..signals",
+        "Signal": "..signals",
+        "Sine": "..signals",
+        "Step": "..signals",
+        "TimeSeries": "..signals",
         "as_signal": "._signals",
         "parse_signal": "._signals",
         "simulate": "._simulate",

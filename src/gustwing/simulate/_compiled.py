@@ -46,7 +46,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from ._signals import Signal
+from ..signals import Signal
 from ._simulate import _snap, _values
 
 __all__ = ["simulate_cvodes", "clear_integrators"]

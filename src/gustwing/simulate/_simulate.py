@@ -14,9 +14,10 @@ from threadpoolctl import threadpool_limits
 from .._budget import check_allocation
 from ..bondgraph._statespace import StateSpace
 from ..errors import InputError, ModelError
+from ..signals import Constant, Signal
 from ._lti import simulate_lti
 from ._result import SimulationResult
-from ._signals import Constant, Signal, as_signal
+from ._signals import as_signal
 
 __all__ = ["simulate"]
 
