@@ -162,10 +162,15 @@ def simulate_batch(
             s.compiled()
     _JOB.update(cases=todo, systems=systems, options=options)
     try:
-        if n == 1 or "fork" not in multiprocessing.get_all_start_methods():
-            return [_run(k) for k in range(len(todo))]
+        # the first case here: it builds what every case reuses (the integrator of
+        # this grid and these inputs' layout), which forked workers then inherit
+        first = _run(0)
+        if n == 1 or len(todo) == 1 or "fork" not in multiprocessing.get_all_start_methods():
+            return [first, *(_run(k) for k in range(1, len(todo)))]
         ctx = multiprocessing.get_context("fork")
+        rest = range(1, len(todo))
         with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
-            return list(pool.map(_run, range(len(todo)), chunksize=max(1, len(todo) // (4 * n))))
+            chunk = max(1, len(rest) // (4 * n))
+            return [first, *pool.map(_run, rest, chunksize=chunk)]
     finally:
         _JOB.clear()
