@@ -20,6 +20,7 @@ from ._paper import FEATHER_CASES
 from ._physical import PhysicalRun, physical_runs
 from ._report import report_html, report_markdown
 from ._scenarios import FEATHER_OUTPUTS, feather_response, linear_channel, wing_response
+from ._threads import one_blas_thread
 
 __all__ = ["Reproduction", "reproduce"]
 
@@ -77,6 +78,7 @@ class _Progress:
             print(f"[{self.k}/{self.total}] {what} ({dt:.1f} s)", file=self.stream, flush=True)
 
 
+@one_blas_thread
 def reproduce(
     out: str | Path = "results",
     params: ParameterSet | None = None,
