@@ -10,6 +10,12 @@ from __future__ import annotations
 __all__ = ["GustwingError", "ModelError", "CausalityError", "InputError"]
 
 
+#: What ``str.splitlines`` breaks lines at, written as escapes instead.
+_LINE_BREAKS = str.maketrans(
+    {c: repr(c)[1:-1] for c in "\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"}
+)
+
+
 class GustwingError(ValueError):
     """Base class of every user-facing error of gustwing.
 
@@ -23,6 +29,9 @@ class GustwingError(ValueError):
     """
 
     def __init__(self, message: str, source: str | None = None) -> None:
+        # one line whatever a model file's names or strings hold (a key "a\nb")
+        message = str(message).translate(_LINE_BREAKS)
+        source = None if source is None else str(source).translate(_LINE_BREAKS)
         self.source = source
         self.detail = message
         super().__init__(f"{source}: {message}" if source else message)

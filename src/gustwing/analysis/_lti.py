@@ -95,6 +95,28 @@ def _krylov(A: np.ndarray, v: np.ndarray) -> np.ndarray:
     return V[:, :k]
 
 
+#: Largest magnitude of a state-space entry the analysis accepts: squares (norms,
+#: Krylov products, balancing) must stay within the largest double, 1.8e308.
+_MAX_ENTRY = 1e150
+
+
+def _check_range(ss: StateSpace, A, b, c, d: float, input: str, output: str) -> None:
+    """Refuse entries so large that the analysis's own arithmetic would overflow."""
+    for label, M, rows, cols in (
+        ("A", A, ss.states, ss.states),
+        ("B", b[:, None], ss.states, (input,)),
+        ("C", c[None, :], (output,), ss.states),
+        ("D", np.array([[d]]), (output,), (input,)),
+    ):
+        if M.size and np.abs(M).max() > _MAX_ENTRY:
+            i, j = np.unravel_index(int(np.argmax(np.abs(M))), M.shape)
+            raise ModelError(
+                f"{ss.name}: {label}[{rows[i]}, {cols[j]}] = {M[i, j]:.3g} is too large to "
+                f"analyse (|entries| up to {_MAX_ENTRY:.0e}: poles, zeros and the step response "
+                "square them); check the values of those elements or scale the model's units"
+            )
+
+
 def _channel(ss: StateSpace, input: str, output: str) -> _Channel:
     """Validate the names and return the minimal realisation of that channel."""
     i, o = ss.input_index(input), ss.output_index(output)
@@ -103,11 +125,16 @@ def _channel(ss: StateSpace, input: str, output: str) -> _Channel:
         np.isfinite(A).all() and np.isfinite(b).all() and np.isfinite(c).all() and math.isfinite(d)
     ):
         raise ModelError(f"{ss.name}: the state-space matrices contain nan or inf")
+    _check_range(ss, A, b, c, d, input, output)
     none = np.zeros(0, complex)
     if A.shape[0] == 0:
         return _Channel(np.zeros((0, 0)), np.zeros(0), np.zeros(0), d, none, none)
     # Balancing (a diagonal similarity) evens out the state scaling before rank decisions.
-    Ab, (s, _) = sla.matrix_balance(A, permute=False, separate=True)
+    with warnings.catch_warnings():
+        # SciPy casts its (unused, permute=False) permutation through int and warns
+        # when the scaling exponents are large (entries near 1e-100); the scaling is right
+        warnings.simplefilter("ignore", RuntimeWarning)
+        Ab, (s, _) = sla.matrix_balance(A, permute=False, separate=True)
     b, c = b / s, c * s
     V = _krylov(Ab, b)  # controllable subspace (A-invariant)
     Ac, bc, cc = V.T @ Ab @ V, V.T @ b, c @ V

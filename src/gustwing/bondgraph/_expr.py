@@ -13,6 +13,7 @@ import ast
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -39,6 +40,7 @@ FUNCTIONS: dict[str, tuple[Callable, str]] = {
     "max": (np.maximum, "Max"),
 }
 CONSTANTS = {"pi": math.pi}
+_ARITY = {"atan2": 2, "min": 2, "max": 2}  # the others take one argument
 
 
 class NonlinearError(Exception):
@@ -84,6 +86,13 @@ def _check(node: ast.AST, source: str, where: str, names: set[str]) -> None:
                 f"{where}: expression '{source}': unknown function {ast.unparse(node.func)!r}; "
                 f"expected one of: {', '.join(sorted(FUNCTIONS))}"
             )
+        arity = _ARITY.get(fname, 1)
+        if len(node.args) != arity:
+            # NumPy would take a second argument as its output array (a TypeError)
+            raise ModelError(
+                f"{where}: expression '{source}': function '{fname}' takes {arity} "
+                f"argument{'s' if arity > 1 else ''}, found {len(node.args)}"
+            )
         for arg in node.args:
             _check(arg, source, where, names)
     else:
@@ -113,7 +122,7 @@ class Expr:
     def tree(self) -> ast.Expression:
         """The syntax tree (parsed on first use: renamed copies often never need it)."""
         if self.parsed is None:
-            object.__setattr__(self, "parsed", ast.parse(self.source, mode="eval"))
+            object.__setattr__(self, "parsed", _parse(self.source))
         return self.parsed  # type: ignore[return-value]
 
     # -- transformations --------------------------------------------------------
@@ -138,17 +147,33 @@ class Expr:
 
     def evaluate(self, env: Mapping[str, float]) -> float:
         """Numeric value with every name taken from ``env``."""
+        if len(self.names) == 1 and self.source in self.names:
+            # a plain (parameter) name, as most element values are: no tree to walk
+            try:
+                return float(env[self.source])
+            except KeyError:
+                raise ModelError(
+                    f"expression '{self.source}': unknown name '{self.source}'"
+                ) from None
         return float(_Evaluator(env, self.source).visit(self.tree.body))
 
-    def linear_form(self, constants: Mapping[str, float]) -> tuple[float, dict[str, float]]:
+    def linear_form(
+        self, constants: Mapping[str, float], where: str = ""
+    ) -> tuple[float, dict[str, float]]:
         """``(c0, {name: coefficient})`` if linear in the non-constant names.
 
         Raises
         ------
         NonlinearError
             If the expression is not affine in the names missing from ``constants``.
+        ModelError
+            A division by a constant 0, or a constant part that overflows
+            (``V**2`` with ``V = 1e308``); the message starts with ``where``.
         """
-        c0, coeffs = _Linear(constants).visit(self.tree.body)
+        lin = _Linear(constants, f"{where}: " if where else "", self.source)
+        c0, coeffs = lin.visit(self.tree.body)
+        if not (math.isfinite(c0) and all(map(math.isfinite, coeffs.values()))):
+            raise lin._fail(self.tree.body, "overflows")  # 1e200*1e200, a sum of such
         return c0, {k: v for k, v in coeffs.items() if v != 0.0}
 
     def python(self, rename: Callable[[str], str]) -> str:
@@ -164,6 +189,13 @@ class Expr:
 
     def __str__(self) -> str:
         return self.source
+
+
+@lru_cache(maxsize=4096)
+def _parse(text: str) -> ast.Expression:
+    """``ast.parse`` once per text: copied components repeat their texts (the trees are
+    only read: visitors that rewrite, as in :meth:`Expr.python`, parse a fresh copy)."""
+    return ast.parse(text, mode="eval")
 
 
 _SPANS: dict[str, tuple[tuple[int, int, str], ...]] = {}
@@ -203,13 +235,37 @@ def parse_expr(source: str | int | float, *, where: str) -> Expr:
     text = repr(float(source)) if not isinstance(source, str) else source.strip()
     if not text:
         raise ModelError(f"{where}: expected an expression, found an empty string")
+    names: set[str] = set()
     try:
-        tree = ast.parse(text, mode="eval")
+        tree = _parse(text)
+        depth = _depth(tree)
     except SyntaxError as exc:
         raise ModelError(f"{where}: expression '{text}' does not parse ({exc.msg})") from None
-    names: set[str] = set()
+    except RecursionError:  # the parser itself gave up
+        depth = MAX_DEPTH + 1
+    if depth > MAX_DEPTH:  # every visitor (checks, SymPy, code) recurses as deep
+        raise ModelError(
+            f"{where}: expression of {len(text)} characters is nested more than {MAX_DEPTH} "
+            "levels deep (a flat sum of hundreds of terms); parenthesise it as a balanced "
+            "tree, or split it"
+        )
     _check(tree, text, where, names)
     return Expr(text, frozenset(names), tree)
+
+
+#: Deepest syntax tree an expression may have: the recursive visitors take two
+#: frames a level, well within Python's recursion limit (1000).
+MAX_DEPTH = 200
+
+
+def _depth(tree: ast.AST) -> int:
+    """Depth of ``tree``, without recursion (the tree may be deeper than the stack)."""
+    deepest, todo = 0, [(tree, 1)]
+    while todo:
+        node, d = todo.pop()
+        deepest = max(deepest, d)
+        todo.extend((child, d + 1) for child in ast.iter_child_nodes(node))
+    return deepest
 
 
 class _Renamer(ast.NodeTransformer):
@@ -291,8 +347,16 @@ class _Evaluator(ast.NodeVisitor):
 class _Linear(ast.NodeVisitor):
     """Evaluate over affine forms (c0, {name: c}); raise NonlinearError otherwise."""
 
-    def __init__(self, constants: Mapping[str, float]) -> None:
+    def __init__(self, constants: Mapping[str, float], where: str = "", source: str = "") -> None:
         self.k = constants
+        self.where = where
+        self.source = source
+
+    def _fail(self, node: ast.AST, what: str) -> ModelError:
+        return ModelError(
+            f"{self.where}expression '{self.source}': '{ast.unparse(node)}' {what} "
+            "with the model's parameters"
+        )
 
     def visit_Constant(self, node: ast.Constant):
         return float(node.value), {}
@@ -332,14 +396,21 @@ class _Linear(ast.NodeVisitor):
         if isinstance(op, ast.Div):
             if b:
                 raise NonlinearError
-            if b0 == 0.0:
-                raise NonlinearError  # division by zero: leave it to the numeric path
-            return a0 / b0, {k: v / b0 for k, v in a.items()}
+            if b0 == 0.0:  # a constant divisor of 0: inf or NaN whatever the states
+                raise self._fail(node, f"divides by '{ast.unparse(node.right)}' = 0")
+            out = a0 / b0, {k: v / b0 for k, v in a.items()}  # Python floats: inf, no raise
+            if not (math.isfinite(out[0]) and all(map(math.isfinite, out[1].values()))):
+                raise self._fail(node, "overflows")
+            return out
         # Power: constant ** constant, or x ** 1.
         if b:
             raise NonlinearError
         if not a:
-            return float(np.power(a0, b0)), {}
+            with np.errstate(all="ignore"):
+                out = float(np.power(a0, b0))
+            if not math.isfinite(out):  # 1e308**2, (-1)**0.5, 0**-1
+                raise self._fail(node, f"is {out} (overflow or outside its domain)")
+            return out, {}
         if b0 == 1.0:
             return a0, a
         if b0 == 0.0:
@@ -350,7 +421,11 @@ class _Linear(ast.NodeVisitor):
         args = [self.visit(a) for a in node.args]
         if any(d for _, d in args):
             raise NonlinearError
-        return float(FUNCTIONS[node.func.id][0](*[c for c, _ in args])), {}
+        with np.errstate(all="ignore"):
+            out = float(FUNCTIONS[node.func.id][0](*[c for c, _ in args]))
+        if not math.isfinite(out):  # exp(1000), log(0), sqrt(-1)
+            raise self._fail(node, f"is {out} (overflow or outside its domain)")
+        return out, {}
 
 
 class _Sympy(ast.NodeVisitor):

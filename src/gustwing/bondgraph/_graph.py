@@ -77,9 +77,10 @@ class Parameter:
 
 def _check_name(name: object, what: str, where: str) -> str:
     if not isinstance(name, str) or not _NAME.match(name):
-        raise ModelError(
-            f"{where}: {what} name must be letters, digits and underscores "
-            f"(not starting with a digit), found {name!r}"
+        raise ModelError(  # ``where`` as the source: read_model does not add the file again
+            f"{what} name must be letters, digits and underscores "
+            f"(not starting with a digit), found {name!r}",
+            where,
         )
     return name
 
@@ -194,10 +195,14 @@ class BondGraph:
             raise self._err(f"{where}: a {KIND_NAMES[kind]} needs a ratio")
         if input is not None:
             _check_name(input, "input", f"{self.source or self.name}: {where}")
-        prefix = f"{self.source}: " if self.source else ""
 
         def pe(text: float | str | None, key: str) -> Expr | None:
-            return None if text is None else parse_expr(text, where=f"{prefix}{where} {key}")
+            if text is None:
+                return None
+            try:
+                return parse_expr(text, where=f"{where} {key}")
+            except ModelError as exc:  # the file as the source: read_model adds it only once
+                raise exc.with_source(self.source) if self.source else exc from None
 
         self.elements[name] = Element(
             name=name,

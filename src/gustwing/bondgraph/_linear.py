@@ -14,14 +14,15 @@ its rate follows by differentiating that constraint.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import splu
 
-from ..errors import CausalityError
+from ..errors import CausalityError, ModelError
 from ._structure import Structure
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 __all__ = ["LinearSystem", "derive_linear", "LoopInfo"]
 
@@ -46,6 +47,8 @@ class LinearSystem:
 
 
 def _assemble(st: Structure, n_w: tuple[int, int, int, int]):
+    import scipy.sparse as sp  # here, not at the top: building a model needs no SciPy
+
     nz = 2 * st.n_bonds
     nx, nu, nk, nv = n_w
     off = {"x": 0, "u": nx, "k": nx + nu, "v": nx + nu + nk}
@@ -70,6 +73,8 @@ def _assemble(st: Structure, n_w: tuple[int, int, int, int]):
 
 def _terms_matrix(rows, nz: int, off, nw: int):
     """Rows of linear terms -> (Sz, Sw) sparse matrices."""
+    import scipy.sparse as sp  # here, not at the top: building a model needs no SciPy
+
     zi, zj, zv, wi, wj, wv = [], [], [], [], [], []
     for i, terms in enumerate(rows):
         for c, (kind, j) in terms:
@@ -90,6 +95,9 @@ def _terms_matrix(rows, nz: int, off, nw: int):
 
 def _eliminate(T: sp.csr_matrix, W: sp.csr_matrix, st: Structure):
     """Solve z = T z + W w for z = Z w, sparse, level by level."""
+    import scipy.sparse as sp  # here, not at the top: building a model needs no SciPy
+    from scipy.sparse.csgraph import connected_components
+
     nz = T.shape[0]
     ncomp, labels = connected_components(T, directed=True, connection="strong")
     # Condensed graph: edge comp(i) <- comp(j) when z_i depends on z_j.
@@ -146,7 +154,7 @@ def _eliminate(T: sp.csr_matrix, W: sp.csr_matrix, st: Structure):
             for b in blocks:
                 lo = local[b[0]]
                 sub = M[lo : lo + b.size, lo : lo + b.size].toarray()
-                if abs(np.linalg.det(sub)) < 1e-12 * max(1.0, np.abs(sub).max()) ** b.size:
+                if _singular(sub):
                     names = tuple(dict.fromkeys(st.defs[i].by for i in b))
                     raise CausalityError(
                         "algebraic loop with no unique solution through "
@@ -174,6 +182,24 @@ def _eliminate(T: sp.csr_matrix, W: sp.csr_matrix, st: Structure):
     return Z.tocsr(), tuple(loops)
 
 
+def _singular(sub: np.ndarray) -> bool:
+    """True if a loop's matrix ``I - T`` is singular to working precision, whatever its units.
+
+    The condition number is taken after balancing (a diagonal similarity, which
+    keeps the products around every cycle): a loop through resistances of 100
+    ohm mixes R and 1/R entries, and a test of ``det`` against ``max|entry|**n``
+    called it singular (and overflowed for large coefficients).
+    """
+    import warnings
+
+    from scipy.linalg import matrix_balance
+
+    with warnings.catch_warnings():  # SciPy warns casting its (unused) permutation
+        warnings.simplefilter("ignore", RuntimeWarning)
+        balanced, _ = matrix_balance(sub, permute=False)
+    return not np.isfinite(balanced).all() or bool(np.linalg.cond(balanced) > 1e12)
+
+
 def derive_linear(st: Structure) -> LinearSystem:
     """Sparse A, B, C, D of a linear causal structure.
 
@@ -183,6 +209,9 @@ def derive_linear(st: Structure) -> LinearSystem:
         For an algebraic loop with no unique solution, or derivative causality
         that would need the derivative of an input.
     """
+    import scipy.sparse as sp  # here, not at the top: building a model needs no SciPy
+    from scipy.sparse.linalg import splu
+
     nx, nu, nk, nv = len(st.states), len(st.inputs), len(st.constants), len(st.deriv_elem)
     T, W, off = _assemble(st, (nx, nu, nk, nv))
     nz = T.shape[0]
@@ -225,6 +254,47 @@ def derive_linear(st: Structure) -> LinearSystem:
     else:
         dependent = sp.csr_matrix((0, nx))
     R, O = R.tocsr(), O.tocsr()
-    return LinearSystem(
+    lin = LinearSystem(
         A=R[:, ix], B=R[:, nx:], C=O[:, ix], D=O[:, nx:], dependent=dependent, loops=loops
     )
+    _check_finite(lin, st)
+    return lin
+
+
+def _check_finite(lin: LinearSystem, st: Structure) -> None:
+    """Refuse a state space with inf or NaN entries: products of huge coefficients overflow.
+
+    Each coefficient is finite (checked where it is made), but an entry of A is a
+    product of the coefficients along a causal path (a ratio of 1e200 over an
+    inertance of 1e-200 is 1e400), so name the entry and the most extreme ones.
+    """
+    inputs = list(st.inputs) + [c for c, _ in st.constants]
+    for label, M, rows, cols in (
+        ("A", lin.A, st.states, st.states),
+        ("B", lin.B, st.states, inputs),
+        ("C", lin.C, st.outputs, st.states),
+        ("D", lin.D, st.outputs, inputs),
+    ):
+        M = M.tocoo()
+        bad = np.flatnonzero(~np.isfinite(M.data))
+        if bad.size:
+            k = bad[0]
+            raise ModelError(
+                f"the state space overflows: {label}[{rows[M.row[k]]}, {cols[M.col[k]]}] = "
+                f"{M.data[k]}, a product of the coefficients along the bonds; the most extreme "
+                f"are {_extremes(st)}; scale the model's units so that its values stay within "
+                "about 1e-150 .. 1e150"
+            )
+
+
+def _extremes(st: Structure, n: int = 2) -> str:
+    """The ``n`` elements whose coefficients are farthest from 1, for a message."""
+    found: dict[str, float] = {}
+    for d in [*st.defs, *st.out_defs]:
+        for c, _ in d.lin:
+            if c.expr is None or not d.by or c.value == 0.0 or not np.isfinite(c.value):
+                continue
+            if abs(np.log(abs(c.value))) > abs(np.log(abs(found.get(d.by, 1.0)))):
+                found[d.by] = c.value
+    ranked = sorted(found.items(), key=lambda kv: -abs(np.log(abs(kv[1]))))[:n]
+    return " and ".join(f"element '{e}' (coefficient {v:.3g})" for e, v in ranked) or "unknown"

@@ -13,8 +13,6 @@ from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from ..errors import CausalityError
 from ._expr import FUNCTIONS
@@ -28,9 +26,11 @@ __all__ = [
 ]
 
 
-def _deps(d: Definition) -> list[int]:
+def _deps(d: Definition, symbolic: bool = False) -> list[int]:
     out = [j for _, (k, j) in d.lin if k == "z"]
-    for t in d.nl:
+    # the expression as written reads names whose coefficient may be 0 numerically
+    # (K_amp = 0 in K_amp*(...)): SymPy still needs them computed first
+    for t in [*d.nl, d.sym] if symbolic and d.sym is not None else d.nl:
         for terms in t.env.values():
             out.extend(j for _, (k, j) in terms if k == "z")
         if t.times is not None and t.times[0] == "z":
@@ -38,16 +38,21 @@ def _deps(d: Definition) -> list[int]:
     return out
 
 
-def component_order(st: Structure) -> list[list[int]]:
+def component_order(st: Structure, symbolic: bool = False) -> list[list[int]]:
     """Strongly connected groups of bond variables, each after what it depends on.
 
     A group of more than one variable (or one that depends on itself) is an
-    algebraic loop.
+    algebraic loop. ``symbolic``: also what modulating expressions read as
+    written (for SymPy), not only their numeric linear form.
     """
+    # here, not at the top: building a model needs no SciPy
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
     nz = len(st.defs)
     rows, cols = [], []
     for i, d in enumerate(st.defs):
-        for j in _deps(d):
+        for j in _deps(d, symbolic):
             rows.append(i)
             cols.append(j)
     G = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(nz, nz))
@@ -79,9 +84,9 @@ def component_order(st: Structure) -> list[list[int]]:
     return order
 
 
-def is_loop(group: list[int], st: Structure) -> bool:
+def is_loop(group: list[int], st: Structure, symbolic: bool = False) -> bool:
     """True if ``group`` (from :func:`component_order`) is an algebraic loop."""
-    return len(group) > 1 or group[0] in _deps(st.defs[group[0]])
+    return len(group) > 1 or group[0] in _deps(st.defs[group[0]], symbolic)
 
 
 def _var(v: Var) -> str:

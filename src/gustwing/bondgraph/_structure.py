@@ -16,6 +16,8 @@ structure serves the numeric (sparse) and the symbolic (SymPy) derivations.
 
 from __future__ import annotations
 
+import math
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -95,6 +97,34 @@ class Structure:
     nonlinear: list[str]  # elements that make the model nonlinear
 
 
+def _power(val: float, power: int, x: Element, attr: str) -> float:
+    """``val**power`` for a coefficient of element ``x``; an error naming it if that fails.
+
+    Python's float power raises (OverflowError, ZeroDivisionError) where NumPy
+    would return inf: a subnormal value (1e-320) has no finite reciprocal, and a
+    resistance of 0 in conductance causality (f = e/R) divides by zero.
+    """
+    try:
+        out = val**power
+    except (OverflowError, ZeroDivisionError):
+        out = math.inf
+    if math.isfinite(out):
+        return out
+    what = {1: x.name, -1: f"1/{x.name}"}.get(power, f"{x.name}**{power}")
+    where = f"element '{x.name}' {attr} {val!r}"
+    if val == 0.0 and x.kind == "R":
+        raise ModelError(
+            f"{where}: causality makes this resistance compute its flow from its effort "
+            f"(f = e/R), which divides by zero; give R > 0, or a graph where it receives its flow"
+        )
+    if val == 0.0:
+        raise ModelError(f"{where}: the coefficient {what} divides by zero")
+    raise ModelError(
+        f"{where}: the coefficient {what} overflows (beyond {sys.float_info.max:.3g}); "
+        "scale the model's units so that its values stay within about 1e-300 .. 1e300"
+    )
+
+
 def _output(name: str, text: str, params, ref, nonlinear: list[str]) -> Definition:
     """An output: a name (``K.q``) or an expression of names (``0.1*R.q + 0.07*M1.q``)."""
     from ._expr import parse_expr
@@ -103,7 +133,7 @@ def _output(name: str, text: str, params, ref, nonlinear: list[str]) -> Definiti
     ex = parse_expr(text, where=where)
     env = {n: tuple(ref(n, where)) for n in ex.names if n not in params}
     try:
-        c0, lin = ex.linear_form(params)
+        c0, lin = ex.linear_form(params, where)
     except NonlinearError:
         nonlinear.append(f"output {name}")
         return Definition(nl=[NLTerm(ex, env)], by=name, sym=NLTerm(ex, env))
@@ -160,7 +190,7 @@ def build_structure(
     def coef(x: Element, attr: str, power: int = 1, s: float = 1.0) -> Coef:
         ex: Expr = getattr(x, attr)
         val = ex.evaluate(params)
-        return Coef(s * val**power, s, ex, power)
+        return Coef(s * _power(val, power, x, attr), s, ex, power)
 
     # States first, so that references to them resolve.
     for name, x in elements.items():
@@ -233,7 +263,7 @@ def build_structure(
         if ex.source in ex.names:  # a plain reference
             return ref(ex.source, where)
         try:
-            c0, lin = ex.linear_form(params)
+            c0, lin = ex.linear_form(params, f"output '{name}'")
         except NonlinearError:
             raise ModelError(
                 f"{where}: output '{name}' ({outputs[name]}) is nonlinear; only a "
@@ -253,7 +283,7 @@ def build_structure(
         where = f"element '{x.name}' {what}"
         env = {n: tuple(ref(n, where)) for n in ex.names if n not in params}
         try:
-            c0, lin = ex.linear_form(params)
+            c0, lin = ex.linear_form(params, where)
         except NonlinearError:
             nonlinear.append(x.name)
             return [], [NLTerm(ex, env)]

@@ -132,8 +132,8 @@ def derive_symbolic(st: Structure, name: str) -> Equations:
             return nl(d.sym)
         return lin(d.lin) + sympy.Add(*[nl(t) for t in d.nl])
 
-    for group in component_order(st):
-        if not is_loop(group, st):
+    for group in component_order(st, symbolic=True):
+        if not is_loop(group, st, symbolic=True):
             z[group[0]] = define(st.defs[group[0]])
             continue
         unknowns = [sympy.Symbol(f"_z{i}") for i in group]

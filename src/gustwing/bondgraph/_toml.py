@@ -38,6 +38,24 @@ def _num(v: object) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _finite(v: int | float, what: str) -> float:
+    """A TOML number as a finite float: TOML integers have no size limit, doubles do."""
+    try:
+        out = float(v)
+    except OverflowError:  # float(10**400)
+        raise ModelError(
+            f"{what}: expected a finite number, found an integer of {len(str(abs(v)))} digits "
+            "(beyond the largest float, 1.8e308)"
+        ) from None
+    if not math.isfinite(out):
+        raise ModelError(f"{what}: expected a finite number, found {v}")
+    return out
+
+
+#: Copies of one component: more would take minutes to build and not fit in memory.
+MAX_COPIES = 100_000
+
+
 def parse_model(
     data: Mapping, source: str, base: Path | None = None, _stack: tuple[str, ...] = ()
 ) -> BondGraph:
@@ -58,7 +76,7 @@ def parse_model(
         raise err("[parameters]: expected a table of name = number")
     for pname, spec in params.items():
         if _num(spec):
-            bg.parameter(pname, float(spec))
+            bg.parameter(pname, _finite(spec, f"parameter '{pname}'"))
         elif isinstance(spec, Mapping):
             extra = sorted(set(spec) - {"value", "unit", "source", "description"})
             if extra:
@@ -71,11 +89,9 @@ def parse_model(
                     f"parameter '{pname}': expected a number 'value', found "
                     f"{spec.get('value', 'nothing')!r}"
                 )
-            if not math.isfinite(spec["value"]):
-                raise err(f"parameter '{pname}': expected a finite number, found {spec['value']}")
             bg.parameter(
                 pname,
-                float(spec["value"]),
+                _finite(spec["value"], f"parameter '{pname}'"),
                 unit=str(spec.get("unit", "")),
                 source=str(spec.get("source", "")),
                 description=str(spec.get("description", "")),
@@ -117,8 +133,8 @@ def parse_model(
                 raise err(
                     f"element '{ename}' {key}: expected a number or a parameter name, found {v!r}"
                 )
-            if _num(v) and not math.isfinite(v):
-                raise err(f"element '{ename}' {key}: expected a finite number, found {v}")
+            if _num(v):
+                _finite(v, f"element '{ename}' {key}")
         for key in ("law", "input", "expr", "description"):
             v = spec.get(key)
             if v is not None and not isinstance(v, str):
@@ -144,7 +160,12 @@ def parse_model(
             raise err(
                 f"component '{cname}': unknown key '{extra[0]}'; expected model, parameters, copies"
             )
-        path = Path(spec["model"])
+        model = spec["model"]
+        if not isinstance(model, str) or not model.strip() or "\x00" in model:
+            raise err(
+                f"component '{cname}' model: expected the path of a model file, found {model!r}"
+            )
+        path = Path(model)
         if not path.is_absolute() and base is not None:
             path = base / path
         if str(path.resolve()) in _stack:
@@ -153,6 +174,7 @@ def parse_model(
         over = spec.get("parameters", {})
         if not isinstance(over, Mapping) or not all(_num(v) for v in over.values()):
             raise err(f"component '{cname}' parameters: expected a table of name = number")
+        over = {k: _finite(v, f"component '{cname}' parameter '{k}'") for k, v in over.items()}
         copies = spec.get("copies", None)
         if copies is None:
             bg.add_component(cname, sub, over)
@@ -160,6 +182,10 @@ def parse_model(
             if not isinstance(copies, int) or isinstance(copies, bool) or copies < 1:
                 raise err(
                     f"component '{cname}' copies: expected a positive integer, found {copies!r}"
+                )
+            if copies > MAX_COPIES:
+                raise err(
+                    f"component '{cname}' copies: expected at most {MAX_COPIES}, found {copies}"
                 )
             for k in range(1, copies + 1):
                 bg.add_component(f"{cname}{k}", sub, over)
@@ -197,7 +223,7 @@ def read_model(path: str | os.PathLike, _stack: tuple[str, ...] = ()) -> BondGra
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ModelError("model file not found", src) from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, ValueError) as exc:  # ValueError: a NUL in the path
         raise ModelError(f"cannot read model file ({exc.__class__.__name__}: {exc})", src) from None
     try:
         data = tomllib.loads(text)

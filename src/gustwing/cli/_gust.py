@@ -31,11 +31,19 @@ def cmd_gust(args) -> int:
         raise InputError(f"--t-end: expected a positive time in s, found {args.t_end}")
     if not (np.isfinite(args.dt) and 0 < args.dt <= args.t_end):
         raise InputError(f"--dt: expected 0 < dt <= t-end, found {args.dt}")
+    if args.plot:
+        _plot_format(args.plot)  # before the record is made, not after
+    steps = args.t_end / args.dt
+    if not np.isfinite(steps):  # 1e308 / 0.01: no count of samples at all
+        raise InputError(
+            f"--t-end {args.t_end:g} s at --dt {args.dt:g} s: t_end/dt overflows; "
+            "use a larger dt or a shorter t_end"
+        )
     gust = parse_gust(_with_seed(args.spec, args.seed), name="gust")
     if isinstance(gust, Turbulence):
         t, w = gust.record(args.t_end, args.dt)
     else:
-        n = int(np.floor(args.t_end / args.dt + 1e-9)) + 1
+        n = int(np.floor(steps + 1e-9)) + 1
         # t, w and the gust's working arrays of the same length
         check_allocation(
             f"gust record of {args.t_end:g} s at dt = {args.dt:g} s", n, 4, hint="use a larger dt"
@@ -47,10 +55,20 @@ def cmd_gust(args) -> int:
         np.savetxt(
             tmp, np.column_stack([t, w]), fmt="%.10g", delimiter=",", header="t,w", comments=""
         )
+    if not np.isfinite(w).all():
+        raise InputError(f"gust {args.spec!r}: the record overflows (NaN or inf values)")
+    peak = float(np.max(np.abs(w))) if w.size else 0.0
+    # scaled by the peak: w**2 overflows beyond 1.3e154 m/s
+    rms = peak * float(np.sqrt(np.mean((w / peak) ** 2))) if peak > 0 else 0.0
     print(
-        f"wrote {args.out}: {t.size} samples of {gust.kind}, rms {np.sqrt(np.mean(w**2)):.4g} "
-        f"m/s, peak {np.max(np.abs(w)):.4g} m/s"
+        f"wrote {args.out}: {t.size} samples of {gust.kind}, rms {rms:.4g} m/s, "
+        f"peak {peak:.4g} m/s"
     )
+    if args.plot and peak > _PLOT_MAX:
+        raise InputError(
+            f"--plot {args.plot}: the record's peak, {peak:.3g} m/s, is too large to plot "
+            f"(its PSD squares it; at most {_PLOT_MAX:.0e} m/s); {args.out} is written"
+        )
     if args.plot:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -64,8 +82,10 @@ def cmd_gust(args) -> int:
         ax1.set_ylabel("gust velocity [m/s]")
         ax1.set_title(args.spec)
         ax1.grid(True, alpha=0.3)
-        if t.size >= 64:
+        f, p = np.zeros(0), np.zeros(0)
+        if t.size >= 64 and peak > 0:
             f, p = welch(w, fs=1.0 / args.dt, nperseg=min(4096, t.size // 8 or t.size))
+        if np.any(p[1:] > 0):  # a zero (or underflowing) record has no PSD for log axes
             omega = 2 * np.pi * f[1:]
             ax2.loglog(omega, p[1:] / (2 * np.pi), lw=0.8, label="record (Welch)")
             if isinstance(gust, Turbulence):
@@ -77,12 +97,31 @@ def cmd_gust(args) -> int:
         with atomic_path(args.plot) as tmp:
             fig.savefig(
                 tmp,
-                format=Path(args.plot).suffix.lstrip(".") or "png",
+                format=_plot_format(args.plot),
                 dpi=110,
                 bbox_inches="tight",
             )
         print(f"wrote {args.plot}")
     return 0
+
+
+#: Largest gust velocity (m/s) a plot takes: its PSD (the square) must stay finite.
+_PLOT_MAX = 1e150
+
+
+def _plot_format(path: str) -> str:
+    """The image format of ``path`` from its suffix, or an InputError listing the known ones."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    known = FigureCanvasAgg(Figure()).get_supported_filetypes()
+    fmt = Path(path).suffix.lstrip(".").lower() or "png"
+    if fmt not in known:
+        raise InputError(
+            f"--plot {path}: unknown image format '.{fmt}'; expected one of: "
+            + ", ".join(sorted(known))
+        )
+    return fmt
 
 
 def expand_inputs(given: dict[str, str], names: tuple[str, ...]) -> dict[str, str]:

@@ -70,6 +70,8 @@ def _override(bg, files, sets) -> None:
             raise InputError("parameters file not found", str(f)) from None
         except tomllib.TOMLDecodeError as exc:
             raise InputError(f"TOML does not parse: {exc}", str(f)) from None
+        except (UnicodeDecodeError, ValueError) as exc:  # not UTF-8; a NUL in the path
+            raise InputError(f"cannot read the parameters file ({exc})", str(f)) from None
         new.update({k: p.value for k, p in _entries(data, str(f)).items()})
     new.update(sets)
     for k, v in new.items():
@@ -397,7 +399,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--method",
         default="auto",
-        help="auto (exact for linear, LSODA otherwise), exact, RK45, DOP853, Radau, BDF, LSODA",
+        help="auto (exact for linear models, cvodes for nonlinear ones), exact, cvodes "
+        "(compiled, CasADi's CVODES), or SciPy's RK45, DOP853, Radau, BDF, LSODA (interpretive)",
     )
     s.set_defaults(fn=cmd_simulate)
 

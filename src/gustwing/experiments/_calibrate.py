@@ -29,6 +29,7 @@ from ..errors import GustwingError
 from ..models import ParameterSet, default_parameters, wing
 from ._paper import published
 from ._scenarios import feather_response, feather_statespace
+from ._threads import one_blas_thread
 
 __all__ = ["Calibration", "calibrate", "CALIBRATED_IDS"]
 
@@ -82,6 +83,37 @@ def _wing_steady(ps: ParameterSet, gust: float) -> tuple[float, float]:
     return float(y[0]), float(y[1])
 
 
+#: Geometric steps (x1.5 from 1e-3 A/V) to bracket the controller gain: up to 1e4 A/V.
+_MAX_BRACKET_STEPS = 40
+
+
+def _root(f, bracket: tuple[float, float], *, xtol: float, rtol: float, what: str) -> float:
+    """Brent's root of ``f`` in ``bracket``, or a GustwingError saying what was sought.
+
+    The start values (``--set``, ``--params``) may move the target out of the
+    bracket (brentq: ValueError) or make ``f`` NaN; say which fit and what was reached.
+    """
+    lo, hi = bracket
+    f_lo, f_hi = f(lo), f(hi)
+    if not (np.isfinite(f_lo) and np.isfinite(f_hi)) or f_lo * f_hi > 0:
+        raise GustwingError(
+            f"calibrate: cannot fit {what}: between {lo:.3g} and {hi:.3g} the miss goes from "
+            f"{f_lo:.3g} to {f_hi:.3g} and never crosses zero; check the starting parameters "
+            "(--set, --params)"
+        )
+    try:
+        x, info = brentq(f, lo, hi, xtol=xtol, rtol=rtol, full_output=True, disp=False)
+    except (ValueError, ArithmeticError) as exc:  # f turned NaN or overflowed inside
+        raise GustwingError(f"calibrate: cannot fit {what}: {exc}") from None
+    if not info.converged:
+        raise GustwingError(
+            f"calibrate: fitting {what} did not converge: Brent's method stopped after "
+            f"{info.iterations} iterations at {x:.6g} ({info.flag})"
+        )
+    return float(x)
+
+
+@one_blas_thread
 def calibrate(params: ParameterSet | None = None) -> Calibration:
     """Fit the five unspecified parameters (see the module docstring).
 
@@ -96,12 +128,13 @@ def calibrate(params: ParameterSet | None = None) -> Calibration:
     c_w = published("table1.force.without_gms").paper / _GUST
     ps = ps.updated({"c_aero_wing": c_w}, source="calibrated")
     z_target = published("table1.displacement.without_gms").paper
-    k_root = brentq(
+    k_root = _root(
         lambda k: _wing_steady(ps.updated({"k_root": k}), _GUST)[0] - z_target,
-        1e-3,
-        1e4,
+        (1e-3, 1e4),
         xtol=1e-14,
         rtol=1e-12,
+        what=f"the root stiffness k_root [N m/rad] of the wing (displacement {z_target} m "
+        f"at {_GUST} m/s)",
     )
     ps = ps.updated({"k_root": k_root}, source="calibrated")
     f35, f25 = published("fig12.force.feather1").paper, published("fig12.force.feather4").paper
@@ -119,8 +152,14 @@ def calibrate(params: ParameterSet | None = None) -> Calibration:
 
     # The peak force grows with the gain until the positive feedback through the
     # PZT makes the feather unstable: step up geometrically, then bracket.
-    lo, hi = 0.0, 1e-3
-    while True:
+    lo, hi, pf = 0.0, 1e-3, 0.0
+    for step in range(_MAX_BRACKET_STEPS + 1):
+        if step == _MAX_BRACKET_STEPS:  # the gain does not move the force (K_amp = 0, ...)
+            raise GustwingError(
+                f"calibrate: cannot fit the controller gain K_ctl of feather4: the peak force "
+                f"at 25 m/s stays at {pf:.3g} N up to K_ctl = {lo:.3g} A/V ({step} steps), "
+                f"short of the published {f25} N; check the starting parameters"
+            )
         pf = peak_force(hi)
         if not np.isfinite(pf):
             raise GustwingError(
@@ -131,7 +170,13 @@ def calibrate(params: ParameterSet | None = None) -> Calibration:
         if pf >= f25:
             break
         lo, hi = hi, hi * 1.5
-    k_ctl = brentq(lambda k: peak_force(k) - f25, lo, hi, xtol=1e-12, rtol=1e-10)
+    k_ctl = _root(
+        lambda k: peak_force(k) - f25,
+        (lo, hi),
+        xtol=1e-12,
+        rtol=1e-10,
+        what=f"the controller gain K_ctl [A/V] of feather4 (peak force {f25} N at 25 m/s)",
+    )
     ps = ps.updated({"K_ctl": k_ctl}, source="calibrated")
     # Arm: the angle is displacement / arm, so it scales as 1/arm.
     theta = feather_response(ps, "feather4", _GUST).peak("theta")

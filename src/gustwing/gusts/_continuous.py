@@ -144,6 +144,16 @@ class Turbulence:
         set_(self, "dt", positive(self.dt, "dt", w, "s"))
         set_(self, "t0", finite(self.t0, "t0", w, "s"))
         lv = self.L / self.V
+        if not (math.isfinite(lv) and lv > 0.0):  # L = 1e-320 over V = 10 is 0
+            raise InputError(
+                f"{w}: the correlation time L/V = {self.L!r} m / {self.V!r} m/s = {lv!r} s "
+                "must be a positive finite time; give L and V closer to each other"
+            )
+        if abs(self.t0) / self.dt >= 2.0**53:
+            raise InputError(
+                f"{w}: t0 = {self.t0!r} s is more than 2**53 steps dt = {self.dt!r} s away: "
+                "the time of a sample would be lost to rounding"
+            )
         if self.duration is None:
             set_(self, "duration", max(DEFAULT_DURATION_S, 100.0 * lv))
         else:
@@ -155,11 +165,17 @@ class Turbulence:
                     f"found {d!r} s"
                 )
             set_(self, "duration", d)
-        n = math.ceil(self.duration / self.dt - 1e-9)
-        if n > MAX_SAMPLES:
+        steps = self.duration / self.dt
+        if not steps <= MAX_SAMPLES:  # inf too: 600 s / 1e-320 s
             raise InputError(
-                f"{w}: the record would hold {n} samples (duration/dt), more than "
-                f"{MAX_SAMPLES}; increase dt or shorten duration"
+                f"{w}: the record would hold {steps:.4g} samples (duration/dt = "
+                f"{self.duration:g} s / {self.dt:g} s), more than {MAX_SAMPLES}; increase dt "
+                "or shorten duration"
+            )
+        if steps < 2.0:
+            raise InputError(
+                f"{w}: dt = {self.dt!r} s leaves fewer than 2 samples in the record's "
+                f"{self.duration:g} s; use a smaller dt"
             )
 
     @classmethod
@@ -221,7 +237,14 @@ class Turbulence:
         if "w" not in self._cache:
             rng = np.random.default_rng([self.seed, _COMPONENT_STREAM[self.component]])
             make = _filter_record if self.method == "filter" else _exact_record
-            w = make(self, rng)
+            with np.errstate(over="ignore", invalid="ignore"):  # checked just below
+                w = make(self, rng)
+            if not np.isfinite(w).all():
+                raise InputError(
+                    f"turbulence: the {self.model} record overflows (sigma = {self.sigma!r} "
+                    f"m/s, L = {self.L!r} m, V = {self.V!r} m/s, dt = {self.dt!r} s); give "
+                    "values nearer the standards' (sigma of a few m/s, L of 10 to 1000 m)"
+                )
             w.setflags(write=False)
             self._cache["w"] = w
         return self._cache["w"]  # type: ignore[no-any-return]
@@ -251,6 +274,10 @@ class Turbulence:
         """
         t_end = nonnegative(t_end, "t_end", "turbulence", "s")
         dt = self.dt if dt is None else positive(dt, "dt", "turbulence", "s")
+        if not math.isfinite(t_end / dt):
+            raise InputError(
+                f"turbulence: t_end/dt = {t_end!r} s / {dt!r} s overflows; use a larger dt"
+            )
         n = int(math.floor(t_end / dt + 1e-9)) + 1
         # t, w and the interpolation's five working arrays of the same length
         check_allocation(
@@ -331,9 +358,16 @@ def _filter_record(turb: Turbulence, rng: np.random.Generator) -> np.ndarray:
     # in the time unit L/V the noise has unit intensity and the output gain is
     # sigma sqrt(k): sigma^2 k L/(pi V) (filter gain^2) * pi (noise) * V/L (time)
     h = turb.dt * turb.V / turb.L
-    F = linalg.expm(np.block([[-a, np.outer(b, b)], [np.zeros((n_st, n_st)), a.T]]) * h)
-    Ad = np.tril(F[n_st:, n_st:].T)
-    Qd = F[n_st:, n_st:].T @ F[:n_st, n_st:]
+    with np.errstate(over="ignore", invalid="ignore"):  # checked just below
+        F = linalg.expm(np.block([[-a, np.outer(b, b)], [np.zeros((n_st, n_st)), a.T]]) * h)
+        Ad = np.tril(F[n_st:, n_st:].T)
+        Qd = F[n_st:, n_st:].T @ F[:n_st, n_st:]
+    if not (np.isfinite(F).all() and np.isfinite(Qd).all()):  # Van Loan's exp(|a| h) overflows
+        raise InputError(
+            f"turbulence: the forming filter cannot be discretised at dt = {turb.dt!r} s: "
+            f"dt*V/L = {h:.3g} correlation times per step (V = {turb.V!r} m/s, L = "
+            f"{turb.L!r} m) overflows; use a smaller dt or V, or method=exact"
+        )
     lam, U = np.linalg.eigh(0.5 * (Qd + Qd.T))
     root = U * np.sqrt(np.clip(lam, 0.0, None))
     noise = root @ rng.standard_normal((n_st, N))

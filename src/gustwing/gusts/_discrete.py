@@ -246,9 +246,11 @@ class OneMinusCosine:
 
     def __call__(self, t: np.ndarray) -> np.ndarray:
         """Gust velocity (m/s) at times ``t`` (s)."""
-        s = self.V * (np.asarray(t, dtype=float) - self.t0)
-        on = (s >= 0.0) & (s <= 2.0 * self.H)
-        return np.where(on, 0.5 * self.U_ds * (1.0 - np.cos(np.pi * s / self.H)), 0.0)
+        # V (t - t0) may overflow to +-inf for a fast gust: outside the gust, 0 (no warning)
+        with np.errstate(over="ignore", invalid="ignore"):
+            s = self.V * (np.asarray(t, dtype=float) - self.t0)
+            on = (s >= 0.0) & (s <= 2.0 * self.H)
+            return np.where(on, 0.5 * self.U_ds * (1.0 - np.cos(np.pi * s / self.H)), 0.0)
 
     def delayed(self, tau: float) -> OneMinusCosine:
         """The same gust reaching the point ``tau`` seconds later (``t0 + tau``)."""
@@ -300,7 +302,9 @@ class MilDiscrete:
 
     def __call__(self, t: np.ndarray) -> np.ndarray:
         """Gust velocity (m/s) at times ``t`` (s)."""
-        s = self.V * (np.asarray(t, dtype=float) - self.t0)
+        # V (t - t0) may overflow to +-inf: clipped to the ramp's ends, as it should be
+        with np.errstate(over="ignore"):
+            s = self.V * (np.asarray(t, dtype=float) - self.t0)
         ramp = 0.5 * self.V_m * (1.0 - np.cos(np.pi * np.clip(s, 0.0, self.d_m) / self.d_m))
         return np.where(s < 0.0, 0.0, ramp)
 

@@ -13,6 +13,7 @@ import os
 import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
@@ -65,8 +66,8 @@ class ParameterSet:
         for name, v in values.items():
             if name not in out:
                 raise ModelError(f"unknown parameter '{name}'; known: {', '.join(sorted(out))}")
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ModelError(f"parameter '{name}': expected a finite number, found {v!r}")
+            if not _finite(v):
+                raise ModelError(f"parameter '{name}': expected a finite number, found {_show(v)}")
             out[name] = replace(out[name], value=float(v), source=source)
         return ParameterSet(MappingProxyType(out))
 
@@ -88,6 +89,21 @@ class ParameterSet:
         return "\n".join(lines) + "\n"
 
 
+def _finite(v: object) -> bool:
+    """True for a number that is a finite float (TOML integers may exceed any double)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:  # an int beyond 1.8e308
+        return False
+
+
+def _show(v: object) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else f"{text[:20]}... ({len(text)} characters)"
+
+
 def _entries(data: Mapping, source: str) -> dict[str, Parameter]:
     out: dict[str, Parameter] = {}
 
@@ -95,6 +111,10 @@ def _entries(data: Mapping, source: str) -> dict[str, Parameter]:
         if name in out:
             raise ModelError(f"parameter '{name}' is defined twice", source)
         if isinstance(spec, (int, float)) and not isinstance(spec, bool):
+            if not _finite(spec):
+                raise ModelError(
+                    f"parameter '{name}': expected a finite number, found {_show(spec)}", source
+                )
             out[name] = Parameter(name, float(spec), "", default_source)
             return
         if not isinstance(spec, Mapping) or "value" not in spec:
@@ -103,8 +123,10 @@ def _entries(data: Mapping, source: str) -> dict[str, Parameter]:
                 source,
             )
         v = spec["value"]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ModelError(f"parameter '{name}': expected a finite number, found {v!r}", source)
+        if not _finite(v):
+            raise ModelError(
+                f"parameter '{name}': expected a finite number, found {_show(v)}", source
+            )
         out[name] = Parameter(
             name,
             float(v),
@@ -122,6 +144,7 @@ def _entries(data: Mapping, source: str) -> dict[str, Parameter]:
     return out
 
 
+@lru_cache(maxsize=1)  # read-only: one parse per process (`gustwing models` builds five)
 def default_parameters() -> ParameterSet:
     """Table 2 and the assumed values, from the package data."""
     text = resources.files("gustwing.models").joinpath("data/table2.toml").read_text("utf-8")
@@ -141,6 +164,8 @@ def load_parameters(
             raise ModelError("parameters file not found", str(f)) from None
         except tomllib.TOMLDecodeError as exc:
             raise ModelError(f"TOML does not parse: {exc}", str(f)) from None
+        except (UnicodeDecodeError, ValueError) as exc:  # not UTF-8; a NUL in the path
+            raise ModelError(f"cannot read the parameters file ({exc})", str(f)) from None
         entries = _entries(data, str(f))
         try:
             ps = ps.updated({k: p.value for k, p in entries.items()}, source=f"file {path.name}")

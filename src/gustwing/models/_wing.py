@@ -175,7 +175,9 @@ def wing(
         for t, h in ((j, f"M{n}"), (j, f"K{n}"), (j, f"D{n}"), (j, f"TF{n}"), (f"TF{n}", "sum")):
             bg.connect(t, h)
         z.append(f"{phis[n - 1]}*K{n}.q")
-    bg.output("z", " + ".join(z))
+    from ._gms import balanced_sum  # here: _gms imports this module
+
+    bg.output("z", balanced_sum(z))  # a flat sum of many modes overflows the parser's stack
     bg.output("F", force)
     bg.output("theta_root", "Croot.q")
     bg.port("point", "point")

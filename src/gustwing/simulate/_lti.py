@@ -19,7 +19,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from ..bondgraph._statespace import StateSpace
-from ..errors import InputError
+from ..errors import InputError, ModelError
 
 __all__ = ["simulate_lti", "discretise"]
 
@@ -91,7 +91,13 @@ def discretise(
     M[:n, :n] = A * h
     M[:n, n : n + m] = B * h
     M[n : n + m, n + m :] = np.eye(m)
-    E = expm(M)
+    with np.errstate(over="ignore", invalid="ignore"):  # checked just below
+        E = expm(M)
+    if not np.isfinite(E).all():
+        raise ModelError(
+            f"the exact discretisation over dt = {h:g} s overflows (the matrix exponential of "
+            "A*dt has NaN or inf entries)"
+        )
     Ad = E[:n, :n]
     G0 = E[:n, n : n + m]
     G1 = E[:n, n + m :]
@@ -143,7 +149,9 @@ def _recurrence(Ad: np.ndarray, w: np.ndarray, x0: np.ndarray) -> np.ndarray:
     s[0] = x0
     for b in range(n_blocks - 1):
         s[b + 1] = s[b] @ P[L] + z[b, L]
-    full = np.einsum("bi,jik->bjk", s, P[:L]) + z[:, :L]
+    # the free response s[b] @ P[j] of every block start, as one BLAS product
+    # (einsum's own loop took ~1 s here for 134 states and 10^4 steps)
+    full = np.tensordot(s, P[:L], axes=([1], [1])) + z[:, :L]
     x[:] = full.reshape(n_blocks * L, n)[: n_steps + 1]
     x[0] = x0
     return x
@@ -221,9 +229,34 @@ def simulate_lti(
                 "simulate_lti: t must be increasing and uniformly spaced, found steps from "
                 f"{float(steps.min())!r} to {float(steps.max())!r} s"
             )
-        Ad, Bd0, Bd1 = discretise(ss.A, ss.B, float(h), holds)
+        try:
+            Ad, Bd0, Bd1 = discretise(ss.A, ss.B, float(h), holds)
+        except ModelError as err:  # name the model and the entry
+            raise ModelError(f"{ss.name}: {err.detail}; {_largest(ss)}") from None
         # all forcing terms at once; only the state recurrence is sequential
-        w = u[:-1] @ Bd0.T + u[1:] @ Bd1.T
-        x = _recurrence(Ad, w, x0)
-    y = x @ ss.C.T + u @ ss.D.T
+        with np.errstate(over="ignore", invalid="ignore"):  # checked just below
+            w = u[:-1] @ Bd0.T + u[1:] @ Bd1.T
+            x = _recurrence(Ad, w, x0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        y = x @ ss.C.T + u @ ss.D.T
+    bad = ~(np.isfinite(x).all(axis=1) & np.isfinite(y).all(axis=1))
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise ModelError(
+            f"{ss.name}: the exact simulation overflowed at t = {t[k]:g} s (of {t[-1]:g} s): "
+            f"states or outputs beyond {np.finfo(float).max:.3g}, from inputs up to "
+            f"{np.abs(u).max(initial=0.0):.3g} and x0 up to {np.abs(x0).max(initial=0.0):.3g}; "
+            f"{_largest(ss)}"
+        )
     return x, y
+
+
+def _largest(ss: StateSpace) -> str:
+    """The largest entry of A, named by its states, for an overflow message."""
+    if ss.A.size == 0:
+        return "the model has no states"
+    i, j = np.unravel_index(int(np.argmax(np.abs(ss.A))), ss.A.shape)
+    return (
+        f"the largest entry of A is A[{ss.states[i]}, {ss.states[j]}] = {ss.A[i, j]:.3g} "
+        "(check the values of those elements, or use a smaller dt)"
+    )

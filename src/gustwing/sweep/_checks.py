@@ -20,11 +20,12 @@ def _what(value: Any) -> str:
 
 
 def _number(value: Any) -> bool:
-    return (
-        isinstance(value, int | float)
-        and not isinstance(value, bool)
-        and math.isfinite(float(value))
-    )
+    if not isinstance(value, int | float) or isinstance(value, bool):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:  # a TOML integer beyond the largest float
+        return False
 
 
 def _fail(key: str, message: str) -> InputError:
