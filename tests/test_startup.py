@@ -88,3 +88,11 @@ def test_star_import_and_identity():
     from gustwing.bondgraph._graph import BondGraph
 
     assert gustwing.BondGraph is BondGraph
+
+
+def test_a_plain_signal_spec_needs_no_gust_library():
+    # a step needs neither SciPy nor the gusts; a gust spec brings both in
+    step = "from gustwing.simulate import parse_signal\nparse_signal('step:1', name='F')"
+    assert "scipy" not in _loaded_after(step)
+    gust = step.replace("'step:1'", "'one-minus-cosine:H=9,V=8'")
+    assert "scipy" in _loaded_after(gust)
