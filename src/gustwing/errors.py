@@ -11,9 +11,7 @@ __all__ = ["GustwingError", "ModelError", "CausalityError", "InputError"]
 
 
 #: What ``str.splitlines`` breaks lines at, written as escapes instead.
-_LINE_BREAKS = str.maketrans(
-    {c: repr(c)[1:-1] for c in "\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"}
-)
+_LINE_BREAKS = str.maketrans({c: repr(c)[1:-1] for c in "\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"})
 
 
 class GustwingError(ValueError):

@@ -61,8 +61,7 @@ def cmd_gust(args) -> int:
     # scaled by the peak: w**2 overflows beyond 1.3e154 m/s
     rms = peak * float(np.sqrt(np.mean((w / peak) ** 2))) if peak > 0 else 0.0
     print(
-        f"wrote {args.out}: {t.size} samples of {gust.kind}, rms {rms:.4g} m/s, "
-        f"peak {peak:.4g} m/s"
+        f"wrote {args.out}: {t.size} samples of {gust.kind}, rms {rms:.4g} m/s, peak {peak:.4g} m/s"
     )
     if args.plot and peak > _PLOT_MAX:
         raise InputError(

@@ -232,6 +232,15 @@ def _run_exact(
     return x, x @ ss.C.T + u @ ss.D.T, u, label
 
 
+#: Evaluations of the state equations one simulation may make (at least; more for
+#: long grids): a stiff model on an explicit method would otherwise never end.
+_MAX_EVALS = 100_000
+
+
+class _TooMuchWork(Exception):
+    """Raised inside the solver's right-hand side when it has been called too often."""
+
+
 def _run_ode(
     rhs: Callable[[float, np.ndarray, np.ndarray], np.ndarray],
     sigs: list[Signal],
@@ -255,6 +264,8 @@ def _run_ode(
     # a callable, not the array: LSODA in SciPy 1.17 mis-handles a constant jac
     extra = {"jac": lambda _t, _x: jac} if jac is not None and method in _IMPLICIT else {}
     xs = x0
+    work = [0, 0.0]  # evaluations of the state equations so far, and the time reached
+    max_evals = max(_MAX_EVALS, 50 * t.size)
     for i, (a, b) in enumerate(pairwise(edges)):
         # integrate piece by piece between breakpoints: no solver step ever
         # straddles a jump, and a piecewise-constant input is one value per piece
@@ -268,13 +279,35 @@ def _run_ode(
             return np.array([v if v is not None else float(s(np.asarray(tt))) for v, s in vals])
 
         def f(tt: float, xx: np.ndarray, u_of: Callable = u_of) -> np.ndarray:
+            work[0] += 1
+            work[1] = tt
+            if work[0] > max_evals:  # an explicit method on a stiff model: it would not end
+                raise _TooMuchWork
             return rhs(tt, xx, u_of(tt))
 
         last = i == len(edges) - 2
         i0 = int(np.searchsorted(t, a, side="left"))
         i1 = t.size if last else int(np.searchsorted(t, b, side="left"))
         t_eval = t[i0:i1] if last else np.append(t[i0:i1], b)
-        sol = solve_ivp(f, (a, b), xs, method=method, t_eval=t_eval, rtol=rtol, atol=atol, **extra)
+        try:
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked below
+                sol = solve_ivp(
+                    f, (a, b), xs, method=method, t_eval=t_eval, rtol=rtol, atol=atol, **extra
+                )
+        except _TooMuchWork:
+            hint = "" if method in _IMPLICIT else "use a stiff method (Radau, BDF, LSODA), or "
+            raise ModelError(
+                f"{model}: solver {method} gave up at t = {work[1]:.6g} s (of {t[-1]:g} s) "
+                f"after {max_evals} evaluations of the state equations (its steps shrank to "
+                f"nothing: the model is stiff, or its values overflow); {hint}check the "
+                "model's values, inputs and x0"
+            ) from None
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+            # NaN or inf reached the solver's own linear algebra (Radau's LU, ...)
+            raise ModelError(
+                f"{model}: solver {method} failed at t = {work[1]:.6g} s (of {t[-1]:g} s): "
+                f"the states overflowed ({type(exc).__name__}: {exc})"
+            ) from None
         if not sol.success or sol.y.shape[1] != t_eval.size:
             raise ModelError(
                 f"{model}: solver {method} failed on [{a:g}, {b:g}] s: {sol.message}; "
@@ -404,16 +437,26 @@ def _simulate(
         )
         y = x @ C.T + u @ D.T
     else:
-        _check_shape(system.rhs(0.0, x0v.copy(), u[0].copy()), len(states), "rhs", model)
+        with np.errstate(all="ignore"):  # only its shape is checked here
+            _check_shape(system.rhs(0.0, x0v.copy(), u[0].copy()), len(states), "rhs", model)
         # An implicit method takes the model's constant Jacobian estimate where it
         # has one (the tangent at rest): far fewer right-hand-side calls.
         jac = getattr(system, "jacobian_estimate", None)
         x = _run_ode(system.rhs, sigs, in_names, t, x0v, solver, rtol, atol, jac, model)
         y = np.empty((t.size, len(out_names)))
-        for k in range(t.size):
-            y[k] = _check_shape(
-                system.output(float(t[k]), x[k], u[k]), len(out_names), "output", model
-            )
+        with np.errstate(all="ignore"):  # checked just below
+            for k in range(t.size):
+                y[k] = _check_shape(
+                    system.output(float(t[k]), x[k], u[k]), len(out_names), "output", model
+                )
+    bad = ~np.isfinite(y).all(axis=1)
+    if bad.any():
+        k = int(np.argmax(bad))
+        j = int(np.argmax(~np.isfinite(y[k])))
+        raise ModelError(
+            f"{model}: output '{out_names[j]}' became NaN or infinite at t = {t[k]:g} s "
+            f"(solver {solver}), from finite states"
+        )
     return SimulationResult(t, x, y, u, states, out_names, in_names, model, solver)
 
 
