@@ -54,7 +54,8 @@ class SimulationResult:
         Name of the simulated model.
     method : str
         How it was computed: ``"exact-zoh"``, ``"exact-foh"``,
-        ``"exact-zoh+foh"`` (exact discretisation, per-input hold) or the
+        ``"exact-zoh+foh"`` (exact discretisation, per-input hold), ``"cvodes"``
+        (the compiled model by CasADi's CVODES) or the
         :func:`scipy.integrate.solve_ivp` method (``"LSODA"``, ``"RK45"``, ...).
 
     All arrays are read-only.
