@@ -63,7 +63,7 @@ def test_check_allocation_counts_samples_columns_batches() -> None:
     msg = str(err.value)
     # the estimate, the budget, and how to change it
     assert "3 records x 1001 samples x 10 columns x 8 bytes" in msg
-    assert "234 KiB" in msg and "use fewer" in msg
+    assert "= 235 KiB, over the memory budget of 234 KiB" in msg and "use fewer" in msg
     assert "--max-memory" in msg and ENV_VAR in msg
 
 

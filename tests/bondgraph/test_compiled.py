@@ -15,8 +15,8 @@ Tolerances, and why:
   of a difference is about ``eps S / h``, 2e-11 S (measured: 3e-11 S at worst),
   and the truncation error ``h^2 |f'''| / 6`` below 1e-10 S for these laws
   (cubic springs, tanh, products, and the piecewise-linear stall caps away from
-  their corners, which the seeded random points are); we allow ``1e-8 S /
-  max(1, |x_j|)`` + 1e-12 per entry;
+  their corners, which the seeded random points are); we allow ``1e-9 S /
+  max(1, |x_j|)`` + 1e-12 per entry (ten times the larger bound);
 * linearisation against the SymPy reference: both are exact tangents, derived
   two ways (algorithmic differentiation; SymPy derivatives, then the sparse
   linear elimination), so they differ by rounding only (measured: 1.6e-13 of a
@@ -147,8 +147,8 @@ def test_jacobians_equal_finite_differences_of_the_interpretive_path(case):
                 assert J.indices.dtype == np.int32 and J.indptr.dtype == np.int32
             Fx, Fu = fd_jacobians(fun, x, u)
             S = term_scale(cm, x, u, fun(x, u), which)[:, None]
-            tol_x = 1e-8 * S / np.maximum(1.0, np.abs(x))[None, :] + 1e-12
-            tol_u = 1e-8 * S / np.maximum(1.0, np.abs(u))[None, :] + 1e-12
+            tol_x = 1e-9 * S / np.maximum(1.0, np.abs(x))[None, :] + 1e-12
+            tol_u = 1e-9 * S / np.maximum(1.0, np.abs(u))[None, :] + 1e-12
             assert np.all(np.abs(Jx.toarray() - Fx) <= tol_x), (case, which, "x")
             assert np.all(np.abs(Ju.toarray() - Fu) <= tol_u), (case, which, "u")
 
@@ -235,27 +235,10 @@ def test_a_parameter_change_reuses_the_compiled_functions():
 
 def loop_with_parameters(R1: float, R3: float) -> BondGraph:
     """The resistor loop of :func:`resistor_loop` with parameters and a nonlinear capacitor."""
-    bg = BondGraph("resistor-loop-p")
+    bg = resistor_loop(R1="R1", R2=2.0, R3="2*R3 - R3", c_law="2*q + q**3")  # type: ignore[arg-type]
+    bg.name = "resistor-loop-p"
     bg.parameter("R1", R1)
     bg.parameter("R3", R3)
-    bg.add("U", "Se", input="U")
-    bg.add("J1", "1")
-    bg.add("R1", "R", value="R1")
-    bg.add("N", "0")
-    bg.add("R2", "R", value=2.0)
-    bg.add("J2", "1")
-    bg.add("R3", "R", value="2*R3 - R3")
-    bg.add("C", "C", law="2*q + q**3")
-    for t, h in (
-        ("U", "J1"),
-        ("J1", "R1"),
-        ("J1", "N"),
-        ("N", "R2"),
-        ("N", "J2"),
-        ("J2", "R3"),
-        ("J2", "C"),
-    ):
-        bg.connect(t, h)
     bg.output("i", "R3.f")
     return bg
 
@@ -290,7 +273,10 @@ def test_refusals_are_those_of_the_interpretive_path():
 
 def test_a_repeated_build_costs_nothing():
     model = model_of("builtin:6")
-    assert model.compiled() is model.compiled()
     fns = model.compiled().functions
     assert fns.build_time > 0.0
-    assert fns.jacobians() is fns.jacobians()
+    before = cache_info()
+    name, kw = BUILTIN_CASES[6]
+    again = builtin(name, **kw).build()  # a second build of the same model: found in the cache
+    assert again is not model and again.compiled().functions is fns
+    assert cache_info()["hits"] == before["hits"] + 1

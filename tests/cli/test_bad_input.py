@@ -12,25 +12,10 @@ import pytest
 import gustwing
 from gustwing.cli import main
 
-GOOD = """
-name = "msd"
-bonds = [["F", "J"], ["J", "M"], ["J", "K"], ["J", "B"]]
-[parameters]
-m = 2.0
-[elements]
-F = { kind = "Se", input = "F" }
-J = { kind = "1" }
-M = { kind = "I", value = "m" }
-K = { kind = "C", value = 0.25 }
-B = { kind = "R", value = 0.5 }
-[outputs]
-x = "K.q"
-"""
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _models import MSD, variant  # noqa: E402
 
-
-def variant(old: str, new: str) -> str:
-    assert old in GOOD
-    return GOOD.replace(old, new)
+GOOD = MSD
 
 
 CASES = {

@@ -7,6 +7,7 @@ and one ``error:`` line that names the element, parameter or key at fault
 
 from __future__ import annotations
 
+import sys
 import warnings
 from pathlib import Path
 
@@ -14,20 +15,9 @@ import pytest
 
 from gustwing.cli import main
 
-MSD = """
-name = "msd"
-bonds = [["F", "J"], ["J", "M"], ["J", "K"], ["J", "B"]]
-[parameters]
-m = 2.0
-[elements]
-F = { kind = "Se", input = "F" }
-J = { kind = "1" }
-M = { kind = "I", value = "m" }
-K = { kind = "C", value = 0.25 }
-B = { kind = "R", value = 0.5 }
-[outputs]
-x = "K.q"
-"""
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _models import MSD, variant  # noqa: E402
+
 MOTOR = """
 name = "motor"
 bonds = [["V", "E"], ["E", "Ra"], ["E", "La"], ["E", "K"], ["K", "W"], ["W", "Jm"], ["W", "b"]]
@@ -68,9 +58,7 @@ left = "S"
 HUGE_INT = "1" + "0" * 400  # a TOML integer no double holds
 
 
-def msd(old: str, new: str) -> str:
-    assert old in MSD
-    return MSD.replace(old, new)
+msd = variant  # the mass-spring-damper with one line changed
 
 
 def motor(old: str, new: str) -> str:

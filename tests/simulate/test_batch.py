@@ -38,7 +38,7 @@ def test_initial_states_and_parameters_per_case():
         {"inputs": {"F": 0.0}, "x0": {"K.q": 1.0}, "parameters": {"m": 8.0}},
     ]
     a, b = simulate_batch(bg, cases, t_end=10.0, dt=0.01, workers=2)
-    # free oscillation x(t) of m x'' + b x' + k x = 0, x(0) = 1: its period 2 pi sqrt(m/k)
+    # free oscillation of m x'' + b x' + k x = 0 from x(0) = 1, each with its own mass
     for r, m in ((a, 2.0), (b, 8.0)):
         ref = simulate(
             mass_spring_damper(m, 4.0, 0.5).build(),

@@ -115,7 +115,12 @@ def test_wing_unsteady_stall_under_a_1_cosine_gust(wing):
     exact = simulate(wing, {"gust": gust}, t_end=t_end, dt=dt, method="Radau", **HELD)
     rel = dt**2 / 8 * (np.pi * gust.V / gust.H) ** 2 / 2
     assert_close(a, exact, 10 * rel)
-    assert np.abs(np.asarray(a["F"]) - np.asarray(exact["F"])).max() > 0  # the hold is visible
+
+    # the hold is what differs from the exact gust: far more than from the held input
+    def err(r, ref):
+        return float(np.abs(np.asarray(r["F"]) - np.asarray(ref["F"])).max())
+
+    assert err(a, exact) > 10 * err(a, held)
 
 
 def test_auto_picks_cvodes_for_a_nonlinear_bond_graph_model(duffing):

@@ -50,13 +50,13 @@ def cmd_gust(args) -> int:
         )
         t = np.arange(n) * args.dt
         w = np.asarray(gust(t), dtype=float)
+    if not np.isfinite(w).all():  # before writing: nothing half-right is left behind
+        raise InputError(f"gust {args.spec!r}: the record overflows (NaN or inf values)")
     with atomic_path(args.out) as tmp:
         # written as it is formatted: no list of a line per sample in memory
         np.savetxt(
             tmp, np.column_stack([t, w]), fmt="%.10g", delimiter=",", header="t,w", comments=""
         )
-    if not np.isfinite(w).all():
-        raise InputError(f"gust {args.spec!r}: the record overflows (NaN or inf values)")
     peak = float(np.max(np.abs(w))) if w.size else 0.0
     # scaled by the peak: w**2 overflows beyond 1.3e154 m/s
     rms = peak * float(np.sqrt(np.mean((w / peak) ** 2))) if peak > 0 else 0.0

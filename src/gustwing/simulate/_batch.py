@@ -23,7 +23,7 @@ from typing import Any
 from .._budget import check_allocation
 from ..errors import InputError
 from ._result import SimulationResult
-from ._simulate import _grid, simulate
+from ._simulate import _describe, _grid, simulate
 
 __all__ = ["simulate_batch"]
 
@@ -144,14 +144,12 @@ def simulate_batch(
     if not todo:
         return []
     systems = _systems(system, todo)
-    first = systems[0]
-    ncols = 1 + sum(len(getattr(first, a, ())) for a in ("states", "outputs", "inputs"))
-    # every case's result comes back to this process
-    t = _grid(t_end, dt)
+    # every case's result (t, states, outputs, inputs) comes back to this process
+    _, states, ins, outs, _ = _describe(systems[0])
     check_allocation(
         f"simulate_batch of {len(todo)} cases",
-        t.size,
-        ncols,
+        _grid(t_end, dt).size,
+        1 + len(states) + len(outs) + len(ins),
         n_batch=len(todo),
         hint="use fewer cases per call or a larger dt",
     )

@@ -45,6 +45,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from ..bondgraph._compiled import _columns
 from ..errors import ModelError
 from ..signals import Signal
 from ._simulate import _snap, _values
@@ -172,9 +173,9 @@ def simulate_cvodes(
         raise ModelError(
             f"{model}: the states became NaN or infinite during simulation (method cvodes)"
         )
-    y = np.empty((t.size, ny))
-    for k in range(t.size):  # a buffered call each: CasADi's map costs more to build
-        y[k] = cm.output(float(t[k]), x[k], u_grid[k])
+    # every grid time in one buffered loop (CasADi's map costs more to build)
+    cols = [t[None, :], x.T, u_grid.T]
+    y = _columns(fns.output, cols, cm.r)[0].T.reshape(t.size, ny)
     return x, y, u_grid
 
 
