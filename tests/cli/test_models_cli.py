@@ -12,7 +12,7 @@ from gustwing.cli import main
 def test_models_lists_the_five(capsys):
     assert main(["models", "--json"]) == 0
     rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)}
-    assert list(rows) == ["feather", "feather-printed", "wing", "gms", "wing-gms"]
+    assert list(rows) == ["feather", "feather-printed", "wing", "gms", "wing-gms", "uav"]
     assert rows["feather"]["states"] == 8 and rows["gms"]["states"] == 129
     assert rows["wing-gms"]["states"] == 134
 

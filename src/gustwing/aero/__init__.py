@@ -13,7 +13,7 @@ if TYPE_CHECKING:
         WAGNER_EXACT,
         IndicialFit,
     )
-    from ._loads import AERO_MODELS, AERO_PARAMETERS, add_gust_load
+    from ._loads import AERO_MODELS, AERO_PARAMETERS, add_gust_load, add_lag_states
 
 # loaded on first use: `import gustwing.aero` stays cheap
 __getattr__, __dir__ = lazy_exports(
@@ -28,6 +28,7 @@ __getattr__, __dir__ = lazy_exports(
         "AERO_MODELS": "._loads",
         "AERO_PARAMETERS": "._loads",
         "add_gust_load": "._loads",
+        "add_lag_states": "._loads",
     },
 )
 
@@ -41,4 +42,5 @@ __all__ = [
     "WAGNER",
     "WAGNER_EXACT",
     "add_gust_load",
+    "add_lag_states",
 ]

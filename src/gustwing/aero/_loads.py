@@ -17,15 +17,20 @@ from __future__ import annotations
 from ..bondgraph import BondGraph
 from ._indicial import KUSSNER, WAGNER, IndicialFit
 
-__all__ = ["AERO_MODELS", "add_gust_load", "AERO_PARAMETERS"]
+__all__ = ["AERO_MODELS", "add_gust_load", "add_lag_states", "AERO_PARAMETERS"]
 
 AERO_MODELS = ("paper", "quasi-steady", "unsteady")
 #: Parameters a physical load needs (names in the parameter set).
 AERO_PARAMETERS = ("rho", "V_flight", "a_lift", "chord", "alpha_stall")
 
 
-def _lags(bg: BondGraph, prefix: str, fit: IndicialFit, source: str) -> str:
-    """Lag states of ``fit`` driven by the expression ``source``; returns ``w_eff``."""
+def add_lag_states(bg: BondGraph, prefix: str, fit: IndicialFit, source: str) -> str:
+    """Lag states of ``fit`` driven by the expression ``source``; returns ``w_eff``.
+
+    One C element per term (``PREFIXi``, state ``PREFIXi.q``, same unit as the
+    input) filled by an MSf at ``(2 V_flight b_i / chord)(input - lag)``; the
+    graph must declare ``V_flight`` [m/s] and ``chord`` [m].
+    """
     terms = [f"{fit.direct!r}*({source})"]
     for i, (a, b) in enumerate(zip(fit.a, fit.b, strict=True), 1):
         name = f"{prefix}{i}"
@@ -83,8 +88,8 @@ def add_gust_load(
     if model == "quasi-steady":
         w_eff, v_eff = gust, f"{point}.f"
     else:
-        w_eff = _lags(bg, f"{name}_K", KUSSNER, gust)
-        v_eff = _lags(bg, f"{name}_W", WAGNER, f"{point}.f")
+        w_eff = add_lag_states(bg, f"{name}_K", KUSSNER, gust)
+        v_eff = add_lag_states(bg, f"{name}_W", WAGNER, f"{point}.f")
     lift = f"0.5*rho*V_flight*({area})*a_lift*(({w_eff}) - ({v_eff}))"
     if cap:
         lmax = f"a_lift*alpha_stall*0.5*rho*(V_flight**2 + {gust}**2)*({area})"

@@ -59,6 +59,7 @@ from ._compiled_graph import (
     encode,
     functions,
 )
+from ._nonlinear import rates_enter_linearly
 from ._structure import Structure
 
 __all__ = [
@@ -290,10 +291,7 @@ def _check_dependent(st: Structure, fns: CompiledFunctions, q: np.ndarray) -> np
     E = r[:, nx + 1 : nx + 1 + nv] - f0[:, None]
     g1, c1 = r[:, nx + 1 + nv], c[:, nx + 1 + nv]
     E1 = r[:, nx + 2 + nv :] - g1[:, None]
-    scale = max(1.0, float(np.abs(E).max()))
-    if not np.allclose(E1, E, rtol=1e-9, atol=1e-12 * scale) or not np.allclose(
-        c1, H @ x1, rtol=1e-9, atol=1e-12 * max(1.0, np.abs(c1).max())
-    ):
+    if not rates_enter_linearly(E, E1, f0, g1, c1, H @ x1):
         raise _refuse_dependent(st)
     try:
         np.linalg.inv(np.eye(nv) - H @ E)

@@ -201,6 +201,22 @@ def compile_structure(st: Structure) -> tuple[Callable, Callable, Callable]:
     )
 
 
+def rates_enter_linearly(E, E1, f0, g1, c1, Hx1) -> bool:
+    """Whether the dependent rates enter the right-hand side linearly (the same ``E``
+    at the origin and at the test point) and the dependent states are ``H x``.
+
+    ``E`` and ``E1`` are differences of right-hand sides (``f(v = e_j) - f(0)``), so
+    each carries the rounding of the rows it was taken from: a row of 1e8 N (a
+    stiff feather at a random point) cannot agree to better than about 1e-8.
+    """
+    scale = max(1.0, float(np.abs(E).max()))
+    rounding = 64 * np.finfo(float).eps * np.maximum(np.abs(f0), np.abs(g1))[:, None]
+    return bool(
+        np.all(np.abs(E1 - E) <= 1e-12 * scale + rounding + 1e-9 * np.abs(E))
+        and np.allclose(c1, Hx1, rtol=1e-9, atol=1e-12 * max(1.0, np.abs(c1).max()))
+    )
+
+
 def _dependent_rates(st: Structure, rhs, cons, kvals) -> Callable:
     """Rates ``v`` of storage in derivative causality, for a nonlinear model.
 
@@ -228,10 +244,7 @@ def _dependent_rates(st: Structure, rhs, cons, kvals) -> Callable:
     g1 = rhs(0.0, x1, u1, kvals, zv)
     E1 = np.column_stack([rhs(0.0, x1, u1, kvals, eye_v[j]) - g1 for j in range(nv)])
     c1 = cons(0.0, x1, u1, kvals, zv)
-    scale = max(1.0, float(np.abs(E).max()))
-    if not np.allclose(E1, E, rtol=1e-9, atol=1e-12 * scale) or not np.allclose(
-        c1, H @ x1, rtol=1e-9, atol=1e-12 * max(1.0, np.abs(c1).max())
-    ):
+    if not rates_enter_linearly(E, E1, f0, g1, c1, H @ x1):
         raise refuse
     try:
         solve = np.linalg.inv(eye_v - H @ E)

@@ -141,13 +141,15 @@ def expand_inputs(given: dict[str, str], names: tuple[str, ...]) -> dict[str, st
 
 
 def spatial_gust_inputs(model, spec: str, V_flight: float | None = None) -> dict:  # noqa: N803
-    """The gust ``spec`` on every gust input, each delayed by its chord position / V.
+    """The gust ``spec`` on every gust input, each delayed by its position / V.
 
-    A vertical gust is frozen in the air and the wing flies through it at V, so a
-    feather at chord position y (``featherK.y_pos``, from the patch's leading edge)
-    meets it y / V after the wing's force point. V is the gust's airspeed (its key
-    ``V``) or, failing that, the model's ``V_flight``, or ``V_flight`` as given.
+    A vertical gust is frozen in the air and the aircraft flies through it at V,
+    so a point x metres further aft meets it x / V later (see
+    :func:`gustwing.gusts.penetration_delays` for where the positions come
+    from). V is the gust's airspeed (its key ``V``) or, failing that, the
+    model's ``V_flight``, or ``V_flight`` as given.
     """
+    from ..gusts import penetration_delays
     from ..simulate import parse_signal
 
     gust = parse_signal(spec, name="--gust")
@@ -156,16 +158,12 @@ def spatial_gust_inputs(model, spec: str, V_flight: float | None = None) -> dict
         V = model.parameters["V_flight"].value
     if V is None:
         V = V_flight
-    out = {}
-    for name in model.inputs:
-        if name != "gust" and not name.endswith(".gust"):
-            continue
-        prefix = name.rpartition(".")[0]
-        y = model.parameters.get(f"{prefix}.y_pos") if prefix else None
-        if y is not None and V and hasattr(gust, "delayed"):
-            out[name] = gust.delayed(y.value / V)
-        else:
-            out[name] = gust
-    if not out:
+    taus = penetration_delays(model.inputs, model.parameters, V) if V else {}
+    if not taus:
+        taus = {n: 0.0 for n in model.inputs if n == "gust" or n.endswith(".gust")}
+    if not taus:
         raise InputError(f"--gust: model '{model.name}' has no gust input")
-    return out
+    return {
+        n: gust.delayed(tau) if tau and hasattr(gust, "delayed") else gust
+        for n, tau in taus.items()
+    }

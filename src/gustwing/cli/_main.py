@@ -40,11 +40,16 @@ def _graph(args):
         "modal": getattr(args, "modal", None),
         "aero": getattr(args, "aero", None),
         "stall": getattr(args, "stall", None) or None,
+        "n_strips": getattr(args, "strips", None),
+        "gms": None if getattr(args, "gms", None) is None else args.gms == "on",
+        "rigid": getattr(args, "rigid", None) or None,
+        "dof": getattr(args, "dof", None),
     }
     name = args.model
     if name in BUILTINS and not Path(name).exists():
         return builtin(name, load_parameters(files, sets), **opts)
     given = [f"--{k.replace('n_', '').replace('_', '-')}" for k, v in opts.items() if v is not None]
+    given = [{"--strips": "--strips"}.get(g, g) for g in given]
     if given:
         raise InputError(
             f"{given[0]} applies to built-in models only ({', '.join(BUILTINS)}); "
@@ -113,9 +118,26 @@ def _write_text(path: Path, text: str) -> None:
     atomic_write_text(path, text)
 
 
+def _linear_model(args, model):
+    """The state space: at the trim for a trimmed built-in (``uav``) unless --at is given."""
+    at = _floats(args.at, "--at")
+    if not at:
+        from ._flight import trim_of
+
+        tr = trim_of(args, model)
+        if tr is not None:
+            print(
+                f"{model.name}: linearised at the trim (V = {tr.V:.4g} m/s); states and "
+                "inputs in deviations from it",
+                file=sys.stderr,
+            )
+            return model.linearize(dict(tr.state), dict(tr.inputs))
+    return _statespace(model, at)
+
+
 def cmd_statespace(args) -> int:
     model = _load(args)
-    ss = _statespace(model, _floats(args.at, "--at"))
+    ss = _linear_model(args, model)
     if args.json:
         print(ss.to_json())
     else:
@@ -149,7 +171,10 @@ def cmd_simulate(args) -> int:
         inputs = spatial_gust_inputs(model, args.gust, v)
     given = expand_inputs(_pairs(args.input, "--input"), model.inputs + tuple(model.fixed_inputs))
     inputs.update({name: parse_signal(spec, name=name) for name, spec in given.items()})
-    x0 = _floats(args.x0, "--x0") or None
+    from ._flight import start_from_trim
+
+    x0, held = start_from_trim(args, model, _floats(args.x0, "--x0"), set(inputs))
+    inputs.update(held)
     res = simulate(model, inputs, t_end=args.t_end, dt=args.dt, x0=x0, method=args.method)
     res.to_csv(args.out)
     print(
@@ -163,7 +188,7 @@ def cmd_analyze(args) -> int:
     from ..analysis import analyze, frequency_response, step_response
 
     model = _load(args)
-    ss = _statespace(model, _floats(args.at, "--at"))
+    ss = _linear_model(args, model)
     report = analyze(ss, args.input, args.output)
     if args.json:
         print(json.dumps(report.to_dict()))
@@ -348,12 +373,22 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument(
         "--aero",
         choices=("paper", "quasi-steady", "unsteady"),
-        help="gust load of the wing: the paper's source of flow (default), "
+        help="gust load of the wing: the paper's source of flow (default; uav: unsteady), "
         "quasi-steady lift, or unsteady (Küssner + Wagner lag states)",
     )
     common.add_argument(
         "--stall", action="store_true", help="cap a physical lift at stall (nonlinear)"
     )
+    common.add_argument(
+        "--gms", choices=("on", "off"), help="uav: the feathers active, or latched shut"
+    )
+    common.add_argument("--rigid", action="store_true", help="uav: wings without elastic modes")
+    common.add_argument(
+        "--dof",
+        choices=("full", "plunge"),
+        help="uav: free flight, or plunge only (surge and pitch held)",
+    )
+    common.add_argument("--strips", type=int, metavar="N", help="uav: strips per wing")
     model_help = "a model file (TOML) or a built-in model (see 'gustwing models')"
     from ._sweep import add_sweep_parser
 
@@ -416,6 +451,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--at", action="append", metavar="NAME=VALUE", help="operating point for a nonlinear model"
     )
     s.set_defaults(fn=cmd_analyze)
+
+    from ._flight import cmd_modes, cmd_trim
+
+    s = sub.add_parser("trim", parents=[common], help="the steady glide of the UAV")
+    s.add_argument("model", help="the flying UAV: uav")
+    s.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    s.set_defaults(fn=cmd_trim)
+
+    s = sub.add_parser("modes", parents=[common], help="the UAV's modes at its trim, named")
+    s.add_argument("model", help="the flying UAV: uav")
+    s.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    s.set_defaults(fn=cmd_modes)
 
     s = sub.add_parser("draw", parents=[common], help="draw the bond graph with causal strokes")
     s.add_argument("model", help=model_help)

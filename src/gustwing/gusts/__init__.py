@@ -21,7 +21,7 @@ from .._lazy import lazy_exports
 if TYPE_CHECKING:
     from ..signals import Constant, Step
     from ._continuous import METHODS, Turbulence
-    from ._delay import Delayed, delayed
+    from ._delay import Delayed, delayed, penetration_delays
     from ._discrete import (
         MilDiscrete,
         OneMinusCosine,
@@ -63,6 +63,7 @@ __getattr__, __dir__ = lazy_exports(
         "Turbulence": "._continuous",
         "Delayed": "._delay",
         "delayed": "._delay",
+        "penetration_delays": "._delay",
         "MilDiscrete": "._discrete",
         "OneMinusCosine": "._discrete",
         "SharpEdged": "._discrete",
@@ -118,6 +119,7 @@ __all__ = [
     "GustRecord",
     "Delayed",
     "delayed",
+    "penetration_delays",
     "parse_gust",
     "register_gust_signals",
     # constants

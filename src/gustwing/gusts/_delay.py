@@ -16,10 +16,11 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..signals import Constant, Pulse, Ramp, Signal, Step, TimeSeries
 from ._checks import finite
 
-__all__ = ["Delayed", "delayed"]
+__all__ = ["Delayed", "delayed", "penetration_delays"]
 
 
 @dataclass(frozen=True)
@@ -100,3 +101,43 @@ def delayed(signal: Signal, tau: float) -> Signal:
     if isinstance(signal, TimeSeries):
         return TimeSeries(signal.t + tau, signal.values)
     return Delayed(signal, tau)
+
+
+def penetration_delays(
+    inputs: tuple[str, ...] | list[str],
+    parameters: Any,
+    V: float,  # noqa: N803
+) -> dict[str, float]:
+    """The delay (s) at which each gust input of a model meets a frozen gust.
+
+    A gust input is named ``gust`` or ``PREFIX.gust``. Its position is the
+    parameter ``PREFIX.x_gust`` (m aft of the nose: the flying UAV's wing, tail
+    and feathers) or, failing that, ``PREFIX.y_pos`` (m aft of the patch's
+    leading edge: the feathers of ``wing-gms``); an input with neither meets
+    the gust at the reference point (delay 0).
+
+    Parameters
+    ----------
+    inputs : sequence of str
+        The model's inputs.
+    parameters : mapping of str to Parameter or float
+        The model's parameters.
+    V : float
+        Airspeed (m/s), > 0.
+    """
+    V = finite(V, "V", "penetration_delays", "m/s")  # noqa: N806
+    if V <= 0:
+        raise InputError(f"penetration_delays: the airspeed V must be > 0 m/s, found {V:g}")
+    out = {}
+    for name in inputs:
+        if name != "gust" and not name.endswith(".gust"):
+            continue
+        prefix = name.rpartition(".")[0]
+        x = None
+        for key in ("x_gust", "y_pos"):
+            if prefix and f"{prefix}.{key}" in parameters:
+                p = parameters[f"{prefix}.{key}"]
+                x = float(getattr(p, "value", p))
+                break
+        out[name] = 0.0 if x is None else x / V
+    return out

@@ -18,7 +18,7 @@ from .._lazy import lazy_exports
 if TYPE_CHECKING:
     from ._beam import beam_modes, mode_shape, mode_shape_printed, pinned_free_roots
     from ._feather import FEATHER_OUTPUTS, feather, feather_printed
-    from ._gms import feather_positions, gms, paper_groups, wing_gms
+    from ._gms import balanced_sum, feather_positions, flap_factor, gms, paper_groups, wing_gms
     from ._params import ParameterSet, default_parameters, load_parameters
     from ._registry import BUILTINS, builtin
     from ._wing import WING_OUTPUTS, wing
@@ -34,7 +34,9 @@ __getattr__, __dir__ = lazy_exports(
         "FEATHER_OUTPUTS": "._feather",
         "feather": "._feather",
         "feather_printed": "._feather",
+        "balanced_sum": "._gms",
         "feather_positions": "._gms",
+        "flap_factor": "._gms",
         "gms": "._gms",
         "paper_groups": "._gms",
         "wing_gms": "._gms",
@@ -53,11 +55,13 @@ __all__ = [
     "FEATHER_OUTPUTS",
     "ParameterSet",
     "WING_OUTPUTS",
+    "balanced_sum",
     "beam_modes",
     "builtin",
     "default_parameters",
     "feather",
     "feather_positions",
+    "flap_factor",
     "feather_printed",
     "gms",
     "load_parameters",

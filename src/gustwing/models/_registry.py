@@ -23,6 +23,15 @@ class Builtin:
     description: str
     factory: Callable[..., BondGraph]
     options: tuple[str, ...]  # factory keywords it accepts: n_feathers, n_modes, modal
+    trimmed: bool = False  # simulations start from its trim (gustwing.flight.trim)
+
+
+def _uav(ps, **options):
+    # The flying UAV is assembled in gustwing.flight, which builds on this package:
+    # it is named here and imported when it is asked for (not a static import).
+    from importlib import import_module
+
+    return import_module("gustwing.flight").uav(ps, **options)
 
 
 def _wing_gms(ps, n_feathers=16, n_modes=2, modal="table2", aero="paper", stall=False):
@@ -66,6 +75,13 @@ BUILTINS: dict[str, Builtin] = {
             "elastic wing with the GMS (sec. 3.3, Fig. 11)",
             _wing_gms,
             ("n_feathers", "n_modes", "modal", "aero", "stall"),
+        ),
+        Builtin(
+            "uav",
+            "the flying UAV: body, two elastic wings with 16 feathers each, tail",
+            _uav,
+            ("n_strips", "n_feathers", "n_modes", "aero", "stall", "gms", "rigid", "dof"),
+            trimmed=True,
         ),
     )
 }

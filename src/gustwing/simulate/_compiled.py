@@ -1,9 +1,9 @@
 """Simulation of a compiled bond-graph model by CVODES (CasADi), at compiled speed.
 
 The integrator is SUNDIALS CVODES as shipped with CasADi: variable-order BDF
-(stiff), with a Newton iteration on the exact sparse Jacobian of the compiled
-right-hand side (CasADi's sparse QR). No Python runs between the integrator's
-steps:
+(stiff), with a Newton iteration on the exact Jacobian of the compiled right-hand
+side (LAPACK's dense LU up to 1500 states, CasADi's sparse QR beyond). No Python
+runs between the integrator's steps:
 
 * The run is split at the jumps of the inputs (the breakpoints of the
   piecewise-constant ones: step and pulse edges), one integrator call per
@@ -56,6 +56,9 @@ _AT_T = re.compile(r"At t\s*=\s*([-+0-9.eEinfa]+)")
 #: CVODES' limit of steps between two output times (its default, 500, is too low
 #: for the stiff models here at coarse output steps)
 MAX_STEPS = 100_000
+#: Largest state count for which CVODES' Newton systems are solved by dense LU
+#: (a 1500 x 1500 matrix is 18 MB; beyond it the sparse QR wins)
+DENSE_STATES = 1500
 
 
 _INTEGRATORS: OrderedDict[tuple, Any] = OrderedDict()
@@ -109,6 +112,10 @@ def _integrator(cm: Any, n_samples: int, tout: tuple[float, ...], rtol, atol) ->
         "abstol": float(atol),
         "max_num_steps": MAX_STEPS,
         "linear_multistep_method": "bdf",
+        # dense LU up to DENSE_STATES: the GMS's derivative causality couples every
+        # feather to its wing, so a sparse factorisation fills in (the 355-state
+        # uav: LAPACK's LU 15x faster than CasADi's sparse QR, 7x than CSparse's LU)
+        "linear_solver": "lapacklu" if nx <= DENSE_STATES else "qr",
     }
     F = ca.integrator("cvodes", "cvodes", dae, 0.0, list(tout), opts)
     with _LOCK:
@@ -217,10 +224,16 @@ def _integrate(cm, sigs, names, t, x0, rtol, atol, model) -> np.ndarray:
         # sets its stop time at every change of the controls): no step straddles
         # it, and the integration goes on with its history (u is continuous)
         marks = np.searchsorted(stops, ends, side="left").astype(float)[None, :]
+        if sampled:
+            # a sampled input is linear between its samples and kinks at each: stop
+            # at every sample too, or the steps straddle the kinks and the error test
+            # fails at each (a turbulence record: 5x the steps)
+            marks = np.arange(ends.size, dtype=float)[None, :]
         n_s = samples.size if sampled else 0
         F = _integrator(cm, n_s, tuple((ends - a).tolist()), rtol, atol)
         p = np.concatenate([np.ravel(v) for v in params])
-        xf = _call(F, xs, p, marks if stops.size else marks[:, :1], a, b, t_end, model)
+        stopping = stops.size or sampled
+        xf = _call(F, xs, p, marks if stopping else marks[:, :1], a, b, t_end, model)
         x[i0 - 1 : i1 - 1] = xf[:, np.searchsorted(ends, times)].T
         xs = xf[:, -1]
     return x

@@ -1,0 +1,113 @@
+"""The rigid body of the UAV in body axes, and its kinematics to the earth frame.
+
+Bond graph (the 20-sim way: body-axis momenta, the gyroscopic coupling as a
+modulated gyrator, the earth frame through modulated transformers of the
+pitch angle)::
+
+    1:body.u -> I:body.Mu (m)          surge velocity u (forward)
+    1:body.w -> I:body.Mw (m_heave)    heave velocity w (down)
+    1:body.q -> I:body.Jq (Iyy)        pitch rate q (nose up)
+    1:body.u -> MGY:body.gyro (m q) -> 1:body.w     m(du/dt + q w) = X, m(dw/dt - q u) = Z
+    1:body.q -> C:body.theta (law 0)   pitch angle theta = int q dt (no stiffness)
+    1:body.u -> MTF:body.Tzu (-sin theta) -> 0:body.ze
+    1:body.w -> MTF:body.Tzw ( cos theta) -> 0:body.ze -> 1:body.zd <- Se:body.weight (m g)
+                                                         1:body.zd -> C:body.z (law 0)
+    1:body.u -> MTF:body.Txu ( cos theta) -> 0:body.xe
+    1:body.w -> MTF:body.Txw ( sin theta) -> 0:body.xe -> 1:body.xd -> C:body.x (law 0)
+
+The earth-frame velocities are ``dx/dt = u cos(theta) + w sin(theta)`` and
+``dz/dt = -u sin(theta) + w cos(theta)`` (z down); the weight acts on the
+earth's vertical velocity, so the transformers carry ``-m g sin(theta)`` to the
+surge and ``m g cos(theta)`` to the heave. ``m_heave`` is the total mass less
+what the wings' modal momenta carry (see :mod:`gustwing.flight._wings`).
+With ``dof="plunge"`` surge and pitch are held (flow sources: ``u = V_flight``,
+``q = 0``, ``theta`` the input ``theta_hold``, which the trim sets for level
+flight): the classical gust-load case.
+"""
+
+from __future__ import annotations
+
+from ..bondgraph import BondGraph
+
+__all__ = ["add_body", "U", "W", "Q"]
+
+#: Flows of the body junctions, as expressions read them.
+U, W, Q = "body.u.f", "body.w.f", "body.q.f"
+
+
+def add_body(bg: BondGraph, *, mass: str, heave_mass: str, inertia: str, dof: str) -> None:
+    """Add the rigid body (surge, heave, pitch, pitch angle, position).
+
+    Parameters
+    ----------
+    bg : BondGraph
+        Must declare ``g`` [m/s^2] and ``V_flight`` [m/s] and the names used in
+        ``mass``, ``heave_mass`` and ``inertia``.
+    mass, heave_mass, inertia : str
+        Expressions of the total mass [kg], the heave junction's mass [kg] and
+        the pitch inertia [kg m^2].
+    dof : {"full", "plunge"}
+    """
+    for j, what in (
+        ("u", "surge velocity u (body x, forward) [m/s]"),
+        ("w", "heave velocity w (body z, down) [m/s]"),
+        ("q", "pitch rate q (nose up) [rad/s]"),
+    ):
+        bg.add(f"body.{j}", "1", description=what)
+    bg.add(
+        "body.Mw",
+        "I",
+        value=heave_mass,
+        description="heave mass (total less the wings' modal share)",
+    )
+    bg.connect("body.w", "body.Mw")
+    if dof == "full":
+        bg.add("body.Mu", "I", value=mass, description="surge mass (the whole aircraft)")
+        bg.add("body.Jq", "I", value=inertia, description="pitch inertia about the CG")
+        bg.add(
+            "body.theta", "C", law="0*q", description="pitch angle (integral of q, no stiffness)"
+        )
+        bg.add("body.gyro", "MGY", ratio=f"({mass})*{Q}", description="gyroscopic coupling m q")
+        for t, h in (
+            ("body.u", "body.Mu"),
+            ("body.q", "body.Jq"),
+            ("body.q", "body.theta"),
+            ("body.u", "body.gyro"),
+            ("body.gyro", "body.w"),
+        ):
+            bg.connect(t, h)
+        sin, cos = "sin(body.theta.q)", "cos(body.theta.q)"
+    elif dof == "plunge":
+        bg.add("body.Vu", "Sf", value="V_flight", description="surge held at the flight speed")
+        bg.add("body.Vq", "Sf", value=0.0, description="pitch held")
+        bg.connect("body.Vu", "body.u")
+        bg.connect("body.Vq", "body.q")
+        # the held pitch angle is an input: the trim sets it for level flight
+        bg.input("theta_hold")
+        sin, cos = "sin(theta_hold)", "cos(theta_hold)"
+    else:
+        raise ValueError(f"uav: dof must be 'full' or 'plunge', found {dof!r}")
+    bg.add("body.ze", "0", description="earth vertical velocity from u and w")
+    bg.add("body.zd", "1", description="earth vertical velocity dz/dt (down)")
+    bg.add("body.weight", "Se", value=f"({mass})*g", description="weight of the whole aircraft")
+    bg.add("body.z", "C", law="0*q", description="earth z position (down) [m]")
+    bg.add("body.xe", "0", description="earth horizontal velocity from u and w")
+    bg.add("body.xd", "1", description="earth horizontal velocity dx/dt")
+    bg.add("body.x", "C", law="0*q", description="earth x position (distance flown) [m]")
+    for name, ratio, j, to in (
+        ("body.Tzu", f"-{sin}", "body.u", "body.ze"),
+        ("body.Tzw", cos, "body.w", "body.ze"),
+        ("body.Txu", cos, "body.u", "body.xe"),
+        ("body.Txw", sin, "body.w", "body.xe"),
+    ):
+        bg.add(name, "MTF", ratio=ratio, description="body to earth frame")
+        bg.connect(j, name)
+        bg.connect(name, to)
+    for t, h in (
+        ("body.ze", "body.zd"),
+        ("body.weight", "body.zd"),
+        ("body.zd", "body.z"),
+        ("body.xe", "body.xd"),
+        ("body.xd", "body.x"),
+    ):
+        bg.connect(t, h)

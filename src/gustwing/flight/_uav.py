@@ -1,0 +1,448 @@
+"""The flying UAV: body, two elastic wings with their GMS, and a tail, as one bond graph.
+
+Longitudinal (symmetric) flight of a SmartBird-class ornithopter gliding with
+its wings held by the flapping drive::
+
+                     Se:weight -> 1:zd -> C:z             earth frame (MTF of theta)
+                                   ^
+    MSe:X (strips, tail, body) -> 1:u -> I:Mu   MGY:gyro (m q)   1:q -> I:Jq, C:theta
+                                   |________________|             |
+                                                    v             |
+    MSe:Z_tail -> 1:tail.s <- 0:tail.v <- TF 1, TF l_tail ------- 1:w -> I:Mw
+                                                                  |
+    per wing (left, right):                                       |
+        TF -L_n/M_n (heave share) <-------------------------------+
+          -> 0:relN -> 1:absN -> I:MN    1:etaN -> C:KN, R:DN      (hinge, bend1, bend2 ...)
+        per strip k:  TF cos(phi), TF -x_wing cos(phi), TF -Y_n(y_k)  -> 0:sK_v -> 1:sK <- MSe:sK_Z
+        the GMS:      1:s(patch) -> TF -1 -> 1:gms.skeleton -> I:I32 (derivative causality)
+                      16 feathers (8 states each) on the skeleton
+
+Each strip has its own velocity (flight speed, heave, pitch rate times its arm,
+its modal deflection rate) and its lift: quasi-steady, or with Wagner lag
+states for its own motion and Küssner lag states for the gust (2 + 3 states),
+the lift slope of the finite wing (Helmbold), optionally capped at stall, with
+profile and induced drag, resolved into body axes along the local relative
+wind. The open feathers relieve their own strip (the bilinear relief of
+:func:`gustwing.models.wing_gms`), and the patch's share of the gust load
+reaches the wing through the feathers. The tail lifts quasi-steadily at its arm
+behind the CG, with the wing's downwash lagged by the time the air takes to
+reach it (one state). Gust inputs: ``wing.gust`` (every wing strip),
+``tail.gust`` and each feather's ``.gust``, each with its distance from the
+nose ``.x_gust`` [m], so that each meets a frozen gust ``x / V`` later.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..aero import KUSSNER, WAGNER, add_lag_states
+from ..bondgraph import BondGraph
+from ..models import (
+    ParameterSet,
+    balanced_sum,
+    default_parameters,
+    feather,
+    feather_positions,
+    flap_factor,
+)
+from ._body import Q, U, W, add_body
+from ._wings import add_wing_structure, wing_modes
+
+__all__ = ["uav", "UAV_OUTPUTS", "UAV_PARAMETERS"]
+
+#: Parameters of the uav from the parameter table (besides the feathers').
+UAV_PARAMETERS = (
+    "m_airframe",
+    "semi_span",
+    "body_length",
+    "m_wing",
+    "EI_wing",
+    "zeta_wing",
+    "k_hinge",
+    "c_hinge",
+    "phi_glide",
+    "Iyy_airframe",
+    "x_cg",
+    "x_wing",
+    "i_wing",
+    "Cm0_wing",
+    "CD0_wing",
+    "e_oswald",
+    "S_tail",
+    "AR_tail",
+    "l_tail",
+    "i_tail",
+    "CD0_tail",
+    "CDA_body",
+    "g",
+    "rho",
+    "V_flight",
+    "a_lift",
+    "chord",
+    "alpha_stall",
+)
+
+#: Outputs of the uav: name -> (unit, meaning). Feathers add theirs (prefixed).
+UAV_OUTPUTS = {
+    "nz": ("1", "load factor at the CG: aerodynamic force normal to the flight path / weight"),
+    "q": ("rad/s", "pitch rate"),
+    "theta": ("rad", "pitch angle"),
+    "alpha": ("rad", "angle of attack of the CG, atan2(w, u)"),
+    "gamma": ("rad", "flight-path angle theta - alpha (negative: descending)"),
+    "V": ("m/s", "airspeed"),
+    "u": ("m/s", "surge velocity"),
+    "w": ("m/s", "heave velocity (down)"),
+    "h": ("m", "altitude change (up)"),
+    "x": ("m", "distance flown"),
+    "M_root_left": ("N m", "root bending moment of the left wing (the drive's holding torque)"),
+    "M_root_right": ("N m", "root bending moment of the right wing"),
+    "tip_left": ("m", "tip deflection of the left wing (up, relative to the body)"),
+    "tip_right": ("m", "tip deflection of the right wing"),
+    "L": ("N", "aerodynamic lift of the aircraft, normal to the CG's relative wind"),
+    "D": ("N", "aerodynamic drag of the aircraft, along the CG's relative wind"),
+    "L_wing": ("N", "lift of both wings"),
+    "delta_e_out": ("rad", "tail deflection (the input, echoed)"),
+}
+
+SIDES = ("left", "right")
+
+
+def _derived(bg: BondGraph, ps: ParameterSet, n_strips: int, m_gms: float) -> None:
+    """Derived parameters (each with its formula), from the table's values."""
+    A = 2.0 * ps["semi_span"] / ps["chord"]  # noqa: N806 - aspect ratio of both wings
+    a0 = ps["a_lift"]
+
+    def helmbold(a0: float, ar: float) -> float:
+        k = a0 / (math.pi * ar)
+        return a0 / (math.sqrt(1.0 + k * k) + k)
+
+    m_total = ps["m_airframe"] + 2.0 * m_gms
+    for name, value, unit, text in (
+        ("AR_wing", A, "1", "aspect ratio (2 semi_span)^2 / (2 semi_span chord)"),
+        ("a_wing", helmbold(a0, A), "1/rad", "lift slope of the wing: Helmbold, a_lift and AR"),
+        ("a_tail", helmbold(a0, ps["AR_tail"]), "1/rad", "lift slope of the tail: Helmbold"),
+        ("k_induced", 1.0 / (math.pi * ps["e_oswald"] * A), "1", "1/(pi e AR)"),
+        ("CL_max", helmbold(a0, A) * ps["alpha_stall"], "1", "stall cap a_wing alpha_stall"),
+        (
+            "deps_dalpha",
+            2.0 * helmbold(a0, A) / (math.pi * A),
+            "1",
+            "downwash gradient at the tail, 2 a_wing / (pi AR) (elliptic wing)",
+        ),
+        ("S_strip", ps["chord"] * ps["semi_span"] / n_strips, "m^2", "area of one strip"),
+        ("m_gms", m_gms, "kg", "mass of one wing's GMS: skeleton + feathers (Table 2)"),
+        ("m_total", m_total, "kg", "whole aircraft: m_airframe + 2 m_gms"),
+        ("rhoA_wing", ps["m_wing"] / ps["semi_span"], "kg/m", "m_wing / semi_span"),
+        (
+            "W_over_S",
+            m_total * ps["g"] / (2 * ps["chord"] * ps["semi_span"]),
+            "N/m^2",
+            "wing loading",
+        ),
+    ):
+        bg.parameter(name, value, unit=unit, source="derived", description=text)
+
+
+def _strip_forces(
+    bg: BondGraph,
+    s: str,
+    *,
+    aero: str,
+    stall: bool,
+    relief: str,
+) -> tuple[str, str, str]:
+    """MSe of one strip's normal force; returns (Z, X, L) expressions [N]."""
+    vk = f"{s}.f"
+    gw = "cos(phi_glide)*wing.gust"
+    W_k = f"({vk} + {gw})"  # noqa: N806 - relative wind normal to the strip (down)
+    V2 = f"({U}**2 + {W_k}**2)"  # noqa: N806
+    if aero == "quasi-steady":
+        alpha = f"(i_wing + atan2({W_k}, {U}))"
+    elif aero == "unsteady":
+        wag = add_lag_states(bg, f"{s}_W", WAGNER, f"atan2({vk}, {U})")
+        kus = add_lag_states(bg, f"{s}_K", KUSSNER, f"atan2({gw}, {U})")
+        alpha = f"(i_wing + {wag} + {kus})"
+    else:
+        raise ValueError(f"uav: aero must be 'quasi-steady' or 'unsteady', found {aero!r}")
+    cl = f"a_wing*{alpha}"
+    if stall:
+        cl = f"min(max({cl}, -CL_max), CL_max)"
+    cd = f"(CD0_wing + k_induced*({cl})**2)"
+    half = f"0.5*rho*S_strip*sqrt({V2})"
+    z = f"-{half}*(({cl})*{U} + {cd}*{W_k}){relief}"
+    x = f"{half}*(({cl})*{W_k} - {cd}*{U})"
+    bg.add(f"{s}_Z", "MSe", expr=z, description="strip normal force (down): lift and drag")
+    bg.connect(f"{s}_Z", s)
+    bg.add(f"{s}_X", "MSe", expr=x, description="strip force along the body x axis")
+    bg.connect(f"{s}_X", "body.u")
+    return f"{s}_Z.e", f"{s}_X.e", f"0.5*rho*S_strip*{V2}*{cl}"
+
+
+def _add_feathers(
+    bg: BondGraph,
+    P: str,
+    ps: ParameterSet,
+    n_feathers: int,
+    strips: np.ndarray,
+    dy: float,  # noqa: N803
+) -> dict[int, list[str]]:
+    """The GMS of one wing on the strip at its patch; feathers by strip."""
+    patch_mid = ps["patch_x0"] + ps["patch_span"] / 2
+    k_patch = int(np.clip(patch_mid // dy, 0, len(strips) - 1)) + 1
+    g = f"{P}.gms"
+    bg.add(f"{g}.skeleton", "1", description="velocity of the GMS skeleton (up)")
+    bg.add(f"{g}.I32", "I", value="m_skeleton", description="skeletal structure (Table 2: I32)")
+    bg.add(f"{g}.T", "TF", ratio="-gms_ratio", description="skeleton moves up with the strip")
+    bg.connect(f"{g}.skeleton", f"{g}.I32")
+    bg.connect(f"{P}.s{k_patch}", f"{g}.T")
+    bg.connect(f"{g}.T", f"{g}.skeleton")
+    by_strip: dict[int, list[str]] = {}
+    if n_feathers == 0:
+        return by_strip
+    proto = feather(ps, base="port", n_share=n_feathers, aero="quasi-steady")
+    le = ps["x_cg"] - ps["x_wing"] - ps["chord"] / 4  # leading edge aft of the nose
+    for i, (xs, yc, surf) in enumerate(feather_positions(n_feathers, ps), 1):
+        f = f"{P}.feather{i}"
+        bg.add_component(f, proto)
+        bg.connect(f"{g}.skeleton", f"{f}.base")
+        k = int(np.clip(xs // dy, 0, len(strips) - 1)) + 1
+        by_strip.setdefault(k, []).append(f)
+        side = "upper" if surf > 0 else "lower"
+        for key, val, unit, text in (
+            ("x_pos", xs, "m", f"span position of feather {i} ({side} surface)"),
+            ("y_pos", yc, "m", f"chord position of feather {i} from the patch's leading edge"),
+            ("x_gust", le + yc, "m", f"distance of feather {i} aft of the nose"),
+        ):
+            bg.parameter(f"{f}.{key}", float(val), unit=unit, source="assumed", description=text)
+    return by_strip
+
+
+def uav(
+    params: ParameterSet | None = None,
+    *,
+    n_strips: int = 8,
+    n_feathers: int = 16,
+    n_modes: int = 2,
+    aero: str = "unsteady",
+    stall: bool = False,
+    gms: bool = True,
+    rigid: bool = False,
+    dof: str = "full",
+) -> BondGraph:
+    """The flying UAV (see the module for its bond graph).
+
+    Parameters
+    ----------
+    params : ParameterSet, optional
+        Default: the parameter table (``[uav]``, the feathers' Table 2 values).
+    n_strips : int
+        Spanwise strips per wing (>= 1; 8 or more resolve the bending modes).
+    n_feathers : int
+        Feathers per wing (the GMS of each wing).
+    n_modes : int
+        Elastic bending modes per wing (besides the hinge mode).
+    aero : {"unsteady", "quasi-steady"}
+        Strip lift: Wagner and Küssner lag states, or quasi-steady.
+    stall : bool
+        Cap each strip's lift coefficient at ``CL_max``.
+    gms : bool
+        ``False``: the feathers are latched shut (their mass stays on the wing,
+        their dynamics and relief go).
+    rigid : bool
+        Wings without elastic modes (the drive's hinge compliance stays).
+    dof : {"full", "plunge"}
+        ``"plunge"``: surge and pitch held (the classical gust-load case).
+
+    Returns
+    -------
+    BondGraph
+        Inputs ``wing.gust``, ``tail.gust`` [m/s] (upward), ``delta_e`` [rad]
+        (tail deflection, trailing edge down positive), ``theta_hold`` [rad]
+        (the held pitch, plunge only), each feather's
+        ``gust``, ``F_link``, ``i_cmd``, ``F_latch``; outputs :data:`UAV_OUTPUTS`
+        and each feather's.
+    """
+    for name, v, lo in (("n_strips", n_strips, 1), ("n_feathers", n_feathers, 1)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+            raise ValueError(f"uav: {name} must be an integer >= {lo}, found {v!r}")
+    if isinstance(n_modes, bool) or not isinstance(n_modes, int) or n_modes < 0:
+        raise ValueError(f"uav: n_modes must be a non-negative integer, found {n_modes!r}")
+    ps = params or default_parameters()
+    bg = BondGraph("uav")
+    ps.declare(bg, UAV_PARAMETERS)
+    ps.declare(bg, ["m_skeleton", "m_flap", "m_stack", "patch_span", "patch_chord", "gms_ratio"])
+    m_gms = ps["m_skeleton"] + n_feathers * (ps["m_flap"] + ps["m_stack"])
+    _derived(bg, ps, n_strips, m_gms)
+    l = ps["semi_span"]  # noqa: E741
+    modes = wing_modes(
+        0 if rigid else n_modes,
+        EI=ps["EI_wing"],
+        rhoA=ps["m_wing"] / l,
+        length=l,
+        k_hinge=ps["k_hinge"],
+        c_hinge=ps["c_hinge"],
+        zeta=ps["zeta_wing"],
+    )
+    heave_share = 2.0 * float(np.sum(modes.coupling**2 / modes.mass))
+    bg.parameter(
+        "m_heave",
+        ps["m_airframe"] - heave_share,
+        unit="kg",
+        source="derived",
+        description="heave junction's mass: the airframe less the wings' modal share "
+        "sum L_n^2/M_n (the GMS, active or latched, adds its own through its strip)",
+    )
+    bg.parameter(
+        "Iyy",
+        ps["Iyy_airframe"],
+        unit="kg m^2",
+        source="derived",
+        description="pitch inertia of the airframe (the GMS adds its own through the strips)",
+    )
+    add_body(bg, mass="m_total", heave_mass="m_heave", inertia="Iyy", dof=dof)
+    pitch = dof == "full"
+    dy = l / n_strips
+    strips = (np.arange(n_strips) + 0.5) * dy
+    bg.input("wing.gust")
+    bg.parameter(
+        "wing.x_gust",
+        ps["x_cg"] - ps["x_wing"],
+        unit="m",
+        source="derived",
+        description="wing quarter chord aft of the nose (x_cg - x_wing): where it meets a gust",
+    )
+    if gms:
+        ps.declare(bg, ["theta_open"])
+        bg.parameter(
+            "c_feather",
+            flap_factor(ps, "quasi-steady", n_feathers),
+            unit="N s/m",
+            source="derived",
+            description="gust-to-force factor of one flap, 0.5 rho V a S_patch / n",
+        )
+    lifts, zs, xs = [], [], []
+    for side in SIDES:
+        P = f"wing_{side}"  # noqa: N806
+        add_wing_structure(bg, P, modes, strips, pitch=pitch)
+        by_strip: dict[int, list[str]] = {}
+        if gms:
+            by_strip = _add_feathers(bg, P, ps, n_feathers, strips, dy)
+        else:
+            k_patch = int(np.clip((ps["patch_x0"] + ps["patch_span"] / 2) // dy, 0, n_strips - 1))
+            bg.add(
+                f"{P}.gms_mass", "I", value="m_gms", description="latched GMS, a mass on its strip"
+            )
+            bg.connect(f"{P}.s{k_patch + 1}", f"{P}.gms_mass")
+        for k in range(1, n_strips + 1):
+            relief = ""
+            for f in by_strip.get(k, []):
+                # the feather carries its share of the patch's load (gust and motion) to
+                # the wing itself, and an open one lets its gust share through (the
+                # bilinear relief, clipped): both come off the strip's lift
+                relief += (
+                    f" + c_feather*({f}.gust - {P}.gms.skeleton.f)"
+                    f" + c_feather*{f}.gust*min(max({f}.theta, 0), theta_open)/theta_open"
+                )
+            z, x, lift = _strip_forces(bg, f"{P}.s{k}", aero=aero, stall=stall, relief=relief)
+            zs.append(f"cos(phi_glide)*{z}")
+            xs.append(x)
+            lifts.append(lift)
+        feathers = [f for fs in by_strip.values() for f in fs]
+        if feathers:  # the feathers' own gust force, carried up through the skeleton
+            zs.append("-" + balanced_sum([f"{f}.F_aero" for f in feathers]))
+        bg.output(f"M_root_{side}", f"{P}.hinge.K*{P}.K_hinge.q*semi_span")
+        bg.output(f"tip_{side}", balanced_sum([f"{P}.K_{n}.q" for n in modes.names]))
+    _add_tail(bg, pitch=pitch, zs=zs, xs=xs)
+    _add_body_loads(bg, pitch=pitch, zs=zs, xs=xs)
+    _outputs(bg, zs, xs, lifts)
+    return bg
+
+
+def _add_tail(bg: BondGraph, *, pitch: bool, zs: list[str], xs: list[str]) -> None:
+    """Quasi-steady tail with the wing's downwash, lagged by l_tail / V_flight."""
+    bg.input("tail.gust")
+    bg.input("delta_e")
+    bg.parameter(
+        "tail.x_gust",
+        bg.parameters["x_cg"].value + bg.parameters["l_tail"].value,
+        unit="m",
+        source="derived",
+        description="tail aerodynamic centre aft of the nose (x_cg + l_tail)",
+    )
+    gust = "cos(phi_glide)*wing.gust"
+    # downwash: eps = deps_dalpha * (wing angle l_tail/V ago), a first-order lag
+    # (the classical delay, to first order in its time: the M_alpha-dot term)
+    bg.add("tail.eps", "C", value=1.0, description="lagged wing angle of attack [rad]")
+    bg.add("tail.eps_J", "0", description="downwash lag")
+    bg.add(
+        "tail.eps_S",
+        "MSf",
+        expr=f"V_flight/l_tail*((i_wing + atan2({W} + {gust}, {U})) - tail.eps.q)",
+        description="rate of the downwash lag: (V/l_tail)(alpha_wing - lagged), the gust's "
+        "angle at the wing included (its lift makes downwash too)",
+    )
+    bg.connect("tail.eps_S", "tail.eps_J")
+    bg.connect("tail.eps_J", "tail.eps")
+    bg.add("tail.s", "1", description="tail normal velocity (down)")
+    bg.add("tail.v", "0", description="tail: heave and pitch-rate shares")
+    bg.connect("tail.v", "tail.s")
+    terms = [("body.w", "1")] + ([("body.q", "l_tail")] if pitch else [])
+    for j, (junction, ratio) in enumerate(terms):
+        bg.add(f"tail.T{j}", "TF", ratio=ratio, description="tail velocity share")
+        bg.connect(junction, f"tail.T{j}")
+        bg.connect(f"tail.T{j}", "tail.v")
+    W_t = "(tail.s.f + tail.gust)"  # noqa: N806
+    V2 = f"({U}**2 + {W_t}**2)"  # noqa: N806
+    cl = f"a_tail*(i_tail + delta_e + atan2({W_t}, {U}) - deps_dalpha*tail.eps.q)"
+    cd = f"(CD0_tail + ({cl})**2/(pi*e_oswald*AR_tail))"
+    half = f"0.5*rho*S_tail*sqrt({V2})"
+    bg.add(
+        "tail.Z", "MSe", expr=f"-{half}*(({cl})*{U} + {cd}*{W_t})", description="tail normal force"
+    )
+    bg.connect("tail.Z", "tail.s")
+    bg.add("tail.X", "MSe", expr=f"{half}*(({cl})*{W_t} - {cd}*{U})", description="tail x force")
+    bg.connect("tail.X", "body.u")
+    zs.append("tail.Z.e")
+    xs.append("tail.X.e")
+    bg.output("delta_e_out", "delta_e")
+
+
+def _add_body_loads(bg: BondGraph, *, pitch: bool, zs: list[str], xs: list[str]) -> None:
+    """Fuselage drag along the CG's relative wind, and the wing's camber moment."""
+    V = f"sqrt({U}**2 + {W}**2)"  # noqa: N806
+    bg.add("body.Dx", "MSe", expr=f"-0.5*rho*CDA_body*{V}*{U}", description="fuselage drag, x")
+    bg.add("body.Dz", "MSe", expr=f"-0.5*rho*CDA_body*{V}*{W}", description="fuselage drag, z")
+    bg.connect("body.Dx", "body.u")
+    bg.connect("body.Dz", "body.w")
+    xs.append("body.Dx.e")
+    zs.append("body.Dz.e")
+    if pitch:
+        bg.add(
+            "body.M0",
+            "MSe",
+            expr=f"0.5*rho*({U}**2 + {W}**2)*2*semi_span*chord*chord*Cm0_wing",
+            description="pitching moment of both wings about their aerodynamic centre",
+        )
+        bg.connect("body.M0", "body.q")
+
+
+def _outputs(bg: BondGraph, zs: list[str], xs: list[str], lifts: list[str]) -> None:
+    Z, X = balanced_sum(zs), balanced_sum(xs)  # noqa: N806
+    V = f"sqrt({U}**2 + {W}**2)"  # noqa: N806
+    bg.output("nz", f"((-({Z}))*{U} + ({X})*{W})/({V}*m_total*g)")
+    bg.output("q", Q)
+    theta = "body.theta.q" if "body.theta" in bg.elements else "theta_hold"
+    bg.output("theta", theta)
+    bg.output("alpha", f"atan2({W}, {U})")
+    bg.output("gamma", f"{theta} - atan2({W}, {U})")
+    # aerodynamic lift and drag in wind axes (of the CG's relative wind)
+    bg.output("L", f"((-({Z}))*{U} + ({X})*{W})/{V}")
+    bg.output("D", f"(-({X})*{U} - ({Z})*{W})/{V}")
+    bg.output("V", V)
+    bg.output("u", U)
+    bg.output("w", W)
+    bg.output("h", "-body.z.q")
+    bg.output("x", "body.x.q")
+    bg.output("L_wing", balanced_sum(lifts))

@@ -1,0 +1,182 @@
+"""The UAV's elastic wings: a hinged pinned-free beam on the moving body.
+
+Each wing is the pinned-free Euler-Bernoulli beam of the paper's wing
+(:func:`gustwing.models.beam_modes`), hinged on the body's centreline by the
+flapping drive. Its generalised coordinates are the hinge rotation (rigid mode,
+shape ``y/l``) and ``n_modes`` elastic modes, all scaled to a unit tip
+deflection (upward). With the body's heave ``w`` (down), a point at span ``y``
+moves up at ``sum_n Y_n(y) deta_n/dt - w``, so the kinetic energy is
+
+    T = 1/2 m_w w^2 - w sum_n L_n deta_n/dt + 1/2 sum_n M_n (deta_n/dt)^2,
+
+``M_n = rhoA int Y_n^2 dy``, ``L_n = rhoA int Y_n dy`` (the modes are orthogonal
+in mass). Completing the square gives one momentum per mode, on the modal
+velocity ``v_n = deta_n/dt - (L_n/M_n) w``, and leaves ``m_w - sum L_n^2/M_n``
+on the body's heave: exact, and every inertia in integral causality::
+
+    1:body.w -> TF:Wx.cN (-L_n/M_n) -> 0:Wx.relN <- 1:Wx.etaN -> C:Wx.KN, R:Wx.DN
+                                       0:Wx.relN -> 1:Wx.absN -> I:Wx.MN
+
+The hinge mode's stiffness is the drive's, ``k_hinge / l^2`` (tip coordinate);
+the root bending moment is the drive's torque. The wing's elastic axis passes
+through the CG (so the modes do not couple to pitch, an assumption) and gravity
+acts on the whole aircraft at its CG (the wing's sag under its own weight, 3 %
+of the load it carries, is left out).
+
+Each strip ``k`` (span centre ``y_k``) is a 1-junction ``Wx.sK`` whose flow is
+the velocity of its quarter-chord point normal to the wing, down:
+``cos(phi_glide) (w - x_wing q) - sum_n Y_n(y_k) deta_n/dt``, summed through
+transformers on the 0-junction ``Wx.sK_v``; its aerodynamic force (along the
+same normal, down) is an MSe on it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..bondgraph import BondGraph
+
+__all__ = ["WingModes", "wing_modes", "add_wing_structure"]
+
+
+@dataclass(frozen=True)
+class WingModes:
+    """Modal data of one hinged wing (tip-normalised shapes).
+
+    Attributes
+    ----------
+    names : tuple of str
+        ``"hinge"``, then ``"bend1"``, ``"bend2"``, ...
+    mass, stiffness, damping, coupling : ndarray
+        ``M_n`` [kg], ``K_n`` [N/m], ``D_n`` [N s/m], ``L_n`` [kg].
+    bl : ndarray
+        Roots ``b_n l`` of the elastic modes (the hinge mode has none).
+    length : float
+        Hinge to tip [m].
+    """
+
+    names: tuple[str, ...]
+    mass: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    coupling: np.ndarray
+    bl: np.ndarray
+    length: float
+
+    def shape(self, n: int, y) -> np.ndarray:
+        """Mode shape ``Y_n(y)`` (1 at the tip)."""
+        from ..models import mode_shape
+
+        y = np.asarray(y, dtype=float)
+        if n == 0:
+            return y / self.length
+        bl = self.bl[n - 1]
+        return mode_shape(bl, self.length, y) / float(mode_shape(bl, self.length, self.length))
+
+
+def wing_modes(
+    n_modes: int,
+    *,
+    EI: float,  # noqa: N803
+    rhoA: float,  # noqa: N803
+    length: float,
+    k_hinge: float,
+    c_hinge: float,
+    zeta: float,
+) -> WingModes:
+    """Hinge mode and ``n_modes`` pinned-free bending modes of a uniform wing."""
+    from scipy.integrate import quad
+
+    from ..models import beam_modes
+
+    bm = beam_modes(n_modes, EI, rhoA, length, length)
+    wm = WingModes(("hinge",), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0), bm.bl, length)
+    mass = [rhoA * length / 3.0]
+    stiff = [k_hinge / length**2]
+    damp = [c_hinge / length**2]
+    coup = [rhoA * length / 2.0]
+    for n in range(1, n_modes + 1):
+        mass.append(float(bm.mass[n - 1]))
+        stiff.append(float(bm.stiffness[n - 1]))
+        damp.append(2.0 * zeta * float(bm.omega[n - 1]) * float(bm.mass[n - 1]))
+        coup.append(rhoA * quad(lambda y, n=n: float(wm.shape(n, y)), 0.0, length, epsabs=1e-13)[0])
+    return WingModes(
+        ("hinge", *(f"bend{n}" for n in range(1, n_modes + 1))),
+        np.array(mass),
+        np.array(stiff),
+        np.array(damp),
+        np.array(coup),
+        bm.bl,
+        length,
+    )
+
+
+def add_wing_structure(
+    bg: BondGraph, prefix: str, modes: WingModes, strips: np.ndarray, *, pitch: bool
+) -> None:
+    """Add one wing's modal coordinates and strip junctions (see the module).
+
+    Parameters
+    ----------
+    prefix : str
+        ``"wing_left"`` or ``"wing_right"``.
+    strips : ndarray
+        Span centres ``y_k`` of the strips [m].
+    pitch : bool
+        Whether the body pitches (the strip's pitch-rate term).
+    """
+    P = prefix  # noqa: N806
+    for n, name in enumerate(modes.names):
+        for key, val, unit, what in (
+            ("M", modes.mass[n], "kg", "modal mass rhoA int Y^2 dy"),
+            ("K", modes.stiffness[n], "N/m", "modal stiffness"),
+            ("D", modes.damping[n], "N s/m", "modal damping"),
+            ("c", -modes.coupling[n] / modes.mass[n], "1", "heave coupling -L_n/M_n"),
+        ):
+            bg.parameter(
+                f"{P}.{name}.{key}",
+                float(val),
+                unit=unit,
+                source="derived",
+                description=f"{what} of the {name} mode (tip-normalised shape)",
+            )
+        bg.add(
+            f"{P}.eta_{name}", "1", description=f"{name} mode: tip velocity relative to the body"
+        )
+        bg.add(f"{P}.rel_{name}", "0", description=f"{name} mode: modal force")
+        bg.add(
+            f"{P}.abs_{name}", "1", description=f"{name} mode: modal velocity with the heave share"
+        )
+        bg.add(f"{P}.M_{name}", "I", value=f"{P}.{name}.M", description=f"{name} modal mass")
+        bg.add(f"{P}.K_{name}", "C", value=f"1/{P}.{name}.K", description=f"{name} stiffness")
+        bg.add(f"{P}.D_{name}", "R", value=f"{P}.{name}.D", description=f"{name} damping")
+        bg.add(f"{P}.c_{name}", "TF", ratio=f"{P}.{name}.c", description="heave share of the mode")
+        for t, h in (
+            ("body.w", f"{P}.c_{name}"),
+            (f"{P}.c_{name}", f"{P}.rel_{name}"),
+            (f"{P}.eta_{name}", f"{P}.rel_{name}"),
+            (f"{P}.rel_{name}", f"{P}.abs_{name}"),
+            (f"{P}.abs_{name}", f"{P}.M_{name}"),
+            (f"{P}.eta_{name}", f"{P}.K_{name}"),
+            (f"{P}.eta_{name}", f"{P}.D_{name}"),
+        ):
+            bg.connect(t, h)
+    for k, y in enumerate(strips, 1):
+        s = f"{P}.s{k}"
+        bg.add(s, "1", description=f"strip {k} at y = {y:.4g} m: normal velocity (down)")
+        bg.add(f"{s}_v", "0", description=f"strip {k}: sum of the body's and the modes' shares")
+        bg.connect(f"{s}_v", s)
+        terms = [("body.w", "cos(phi_glide)", "heave")]
+        if pitch:
+            terms.append(("body.q", "-x_wing*cos(phi_glide)", "pitch rate times the arm"))
+        for n, name in enumerate(modes.names):
+            y_n = float(modes.shape(n, y))
+            if y_n != 0.0:
+                terms.append((f"{P}.eta_{name}", repr(-y_n), f"mode {name}: -Y(y_k)"))
+        for j, (junction, ratio, what) in enumerate(terms):
+            tf = f"{s}_T{j}"
+            bg.add(tf, "TF", ratio=ratio, description=f"strip {k}: {what}")
+            bg.connect(junction, tf)
+            bg.connect(tf, f"{s}_v")

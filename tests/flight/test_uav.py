@@ -1,0 +1,182 @@
+"""The flying UAV as a bond graph: structure, parameters, and its equations checked by hand."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gustwing.errors import ModelError
+from gustwing.flight import UAV_OUTPUTS, trim, uav
+from gustwing.models import BUILTINS, builtin, load_parameters
+
+# the feathers' electrical states are about 1e-7 C: a small GMS keeps the tests quick
+SMALL = {"n_feathers": 2, "n_strips": 4}
+
+
+def _p(model) -> dict[str, float]:
+    return {k: v.value for k, v in model.parameters.items()}
+
+
+def test_the_default_uav_has_the_issue_s_parts() -> None:
+    m = uav().build()
+    # body 3 momenta + theta + x + z; per wing: hinge + 2 bending modes (2 states
+    # each) and 8 strips x (2 Wagner + 3 Küssner lags); tail downwash lag; 32 feathers x 8
+    assert len(m.states) == 6 + 2 * (3 * 2 + 8 * 5) + 1 + 32 * 8 == 355
+    assert sum(".feather" in s for s in m.states) == 32 * 8
+    assert {"wing.gust", "tail.gust", "delta_e"} <= set(m.inputs)
+    assert set(UAV_OUTPUTS) <= set(m.output_names)
+    assert "wing_right.feather16.theta" in m.output_names
+    assert m.dependent_states == ("wing_left.gms.I32.p", "wing_right.gms.I32.p")
+    assert BUILTINS["uav"].trimmed
+
+
+@pytest.mark.parametrize(
+    ("options", "states"),
+    [
+        ({"gms": False, "aero": "quasi-steady"}, 6 + 2 * 6 + 1),
+        ({"gms": False, "rigid": True}, 6 + 2 * (2 + 8 * 5) + 1),
+        ({"gms": False, "dof": "plunge", "aero": "quasi-steady"}, 3 + 2 * 6 + 1),
+        ({"n_strips": 12, "n_feathers": 3, "n_modes": 3}, 6 + 2 * (8 + 12 * 5) + 1 + 48),
+    ],
+)
+def test_options_change_the_state_count_as_they_say(options, states) -> None:
+    assert len(builtin("uav", **options).build().states) == states
+
+
+def test_every_uav_parameter_has_a_unit_and_a_source() -> None:
+    bg = uav(**SMALL)
+    for p in bg.parameters.values():
+        assert p.source in {"published", "assumed", "table2", "paper", "standard", "derived"}, p
+        assert p.description, p.name
+    ps = load_parameters()
+    for name, value in (("m_airframe", 0.45), ("semi_span", 0.98), ("body_length", 1.07)):
+        assert ps.get(name).source == "published" and ps[name] == value
+    assert ps.get("chord").source == "paper" and ps["chord"] == 0.25
+
+
+@pytest.mark.parametrize(
+    ("options", "word"),
+    [
+        ({"aero": "paper"}, "aero"),
+        ({"n_strips": 0}, "n_strips"),
+        ({"dof": "roll"}, "dof"),
+        ({"n_modes": -1}, "n_modes"),
+    ],
+)
+def test_bad_options_are_model_errors_that_name_them(options, word) -> None:
+    with pytest.raises(ModelError, match=word):
+        builtin("uav", **options)
+
+
+def test_the_rigid_body_equations_match_a_hand_derivation() -> None:
+    # aerodynamics off (rho = 0) and a negligible GMS: what is left is the rigid body
+    # in body axes, gravity through the pitch angle, and the wings' hinge modes
+    # coupled to the heave by their mass (T = 1/2 m w^2 - w L eta' + 1/2 M eta'^2)
+    ps = load_parameters([], {"rho": 0.0, "m_skeleton": 1e-15, "m_flap": 1e-15, "m_stack": 1e-15})
+    m = uav(ps, gms=False, rigid=True, aero="quasi-steady").build()
+    p = _p(m)
+    idx = {s: i for i, s in enumerate(m.states)}
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=len(m.states))
+    x[idx["body.Mu.p"]] = p["m_total"] * 8.3
+    rhs = m.compiled().rhs(0.0, x, np.zeros(len(m.inputs)))
+
+    mt, mh = p["m_total"], p["m_heave"]
+    u, w = x[idx["body.Mu.p"]] / mt, x[idx["body.Mw.p"]] / mh
+    q = x[idx["body.Jq.p"]] / p["Iyy"]
+    th = x[idx["body.theta.q"]]
+    du, dw = rhs[idx["body.Mu.p"]] / mt, rhs[idx["body.Mw.p"]] / mh
+    L0, M0 = p["rhoA_wing"] * p["semi_span"] / 2, p["rhoA_wing"] * p["semi_span"] / 3  # noqa: N806
+    eta_acc = {}
+    for side in ("left", "right"):
+        c = p[f"wing_{side}.hinge.c"]
+        assert c == pytest.approx(-L0 / M0, rel=1e-12)
+        v = x[idx[f"wing_{side}.M_hinge.p"]] / M0
+        eta_dot = v - c * w
+        eta = x[idx[f"wing_{side}.K_hinge.q"]]
+        acc = rhs[idx[f"wing_{side}.M_hinge.p"]] / M0 - c * dw
+        eta_acc[side] = acc
+        # M eta'' - L w' = -K eta - D eta' (the drive's spring and damper, tip coordinate)
+        K, D = p["k_hinge"] / p["semi_span"] ** 2, p["c_hinge"] / p["semi_span"] ** 2  # noqa: N806
+        assert M0 * acc - L0 * dw == pytest.approx(-K * eta - D * eta_dot, rel=1e-9, abs=1e-9)
+        assert rhs[idx[f"wing_{side}.K_hinge.q"]] == pytest.approx(eta_dot, rel=1e-12)
+    g = p["g"]
+    # m (u' + q w) = -m g sin(theta)
+    assert du == pytest.approx(-q * w - g * math.sin(th), rel=1e-9)
+    # m w' - sum L eta'' = m (q u + g cos(theta)): heave with the wings' share
+    lhs = mt * dw - L0 * (eta_acc["left"] + eta_acc["right"])
+    assert lhs == pytest.approx(mt * (q * u + g * math.cos(th)), rel=1e-9)
+    assert rhs[idx["body.Jq.p"]] == pytest.approx(0.0, abs=1e-12)  # no moment without air
+    assert rhs[idx["body.theta.q"]] == pytest.approx(q, rel=1e-12)
+    assert rhs[idx["body.z.q"]] == pytest.approx(-u * math.sin(th) + w * math.cos(th), rel=1e-12)
+    assert rhs[idx["body.x.q"]] == pytest.approx(u * math.cos(th) + w * math.sin(th), rel=1e-12)
+
+
+def _energy(m, x: np.ndarray) -> float:
+    """Kinetic and elastic energy of the storage states, and the weight's potential
+    energy (-m g z, z down); the aerodynamic lag states are signals, not storage."""
+    p = _p(m)
+    total = 0.0
+    for s, v in zip(m.states, x, strict=True):
+        el = m.elements[s.rsplit(".", 1)[0]]
+        if s == "body.z.q":
+            total -= p["m_total"] * p["g"] * v
+        elif el.kind == "I":
+            total += 0.5 * v**2 / el.value.evaluate(p)
+        elif el.law is None and el.name != "tail.eps":  # linear C: 1/2 q^2 / C
+            total += 0.5 * v**2 / el.value.evaluate(p)
+    return float(total)
+
+
+def test_energy_is_conserved_with_the_air_and_the_damping_off() -> None:
+    from gustwing.simulate import simulate
+
+    # the latched GMS (a mass in derivative causality, not a state) made negligible
+    sets = {"rho": 0.0, "zeta_wing": 0.0, "c_hinge": 0.0}
+    sets |= {"m_skeleton": 1e-15, "m_flap": 1e-15, "m_stack": 1e-15}
+    m = uav(load_parameters([], sets), gms=False, aero="quasi-steady").build()
+    idx = {s: i for i, s in enumerate(m.states)}
+    x0 = np.zeros(len(m.states))
+    p = _p(m)
+    x0[idx["body.Mu.p"]] = p["m_total"] * 8.0
+    x0[idx["body.Mw.p"]] = p["m_heave"] * 0.5
+    x0[idx["body.Jq.p"]] = p["Iyy"] * 0.3
+    x0[idx["wing_left.K_bend1.q"]] = 0.01
+    x0[idx["wing_right.K_hinge.q"]] = -0.02
+    x0[idx["wing_left.M_bend2.p"]] = 0.001
+    x0[idx["body.theta.q"]] = 0.1
+    res = simulate(
+        m,
+        {n: 0.0 for n in m.inputs},
+        t_end=2.0,
+        dt=0.01,
+        x0=dict(zip(m.states, x0, strict=True)),
+        rtol=1e-11,
+        atol=1e-12,
+    )
+    xs = np.column_stack([res[s] for s in m.states])
+    h = np.array([_energy(m, xs[k]) for k in range(0, 201, 10)])
+    work = p["m_total"] * p["g"] * np.abs(res["body.z.q"] - x0[idx["body.z.q"]]).max()
+    assert work > 30.0  # J: it fell 2 s (no lift), so the weight did real work
+    # the stored energy grows by exactly the weight's work: to 1e-8 of it
+    assert np.max(np.abs(h - h[0])) < 1e-8 * work
+
+
+def test_a_symmetric_uav_has_identical_wings() -> None:
+    from gustwing.gusts import parse_gust, penetration_delays
+    from gustwing.simulate import simulate
+
+    m = uav(**SMALL).build()
+    tr = trim(m)
+    g = parse_gust("one-minus-cosine:H=4,V=8,U_ds=1.5")
+    inputs = dict(tr.inputs)
+    inputs.update(
+        {n: g.delayed(t) for n, t in penetration_delays(m.inputs, m.parameters, 8.0).items()}
+    )
+    res = simulate(m, inputs, t_end=1.5, dt=0.01, x0=dict(tr.state))
+    for left in [o for o in m.output_names if "left" in o]:
+        right = left.replace("left", "right")
+        np.testing.assert_allclose(res[left], res[right], rtol=1e-9, atol=1e-12, err_msg=left)
+    assert np.ptp(res["M_root_left"]) > 0.1  # the gust moved the wings (N m)
