@@ -15,6 +15,8 @@ ABOVE = {
     "gusts": {"simulate", "sweep", "experiments", "cli"},
     "bondgraph": {"models", "gusts", "simulate", "aero", "analysis", "sweep", "experiments", "cli"},
     "sweep": {"cli"},
+    "models": {"flight", "simulate", "sweep", "experiments", "cli"},
+    "flight": {"sweep", "experiments", "cli"},
     "simulate": {"sweep", "experiments", "cli"},
 }
 

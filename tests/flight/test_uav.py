@@ -180,3 +180,34 @@ def test_a_symmetric_uav_has_identical_wings() -> None:
         right = left.replace("left", "right")
         np.testing.assert_allclose(res[left], res[right], rtol=1e-9, atol=1e-12, err_msg=left)
     assert np.ptp(res["M_root_left"]) > 0.1  # the gust moved the wings (N m)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {},
+        {"gms": False, "aero": "quasi-steady", "dof": "plunge"},
+        {"rigid": True, "n_feathers": 3, "n_strips": 5},
+        {"n_modes": 4, "stall": True},
+    ],
+)
+def test_the_listed_sizes_are_the_built_ones(options) -> None:
+    from gustwing.flight import uav_counts
+
+    m = builtin("uav", **options).build()
+    assert uav_counts(**options) == (len(m.states), len(m.inputs), len(m.output_names))
+
+
+def test_the_uav_survives_a_model_file_round_trip(tmp_path) -> None:
+    from gustwing.bondgraph import read_model, to_toml
+
+    bg = uav(**SMALL)
+    path = tmp_path / "uav.toml"
+    path.write_text(to_toml(bg))
+    back = read_model(path).build()
+    m = bg.build()
+    assert back.states == m.states and back.inputs == m.inputs
+    tr = trim(m)
+    x = np.array([tr.state[s] for s in m.states]) * 1.01
+    u = np.array([tr.inputs[s] for s in m.inputs]) + 0.1
+    np.testing.assert_allclose(back.compiled().rhs(0, x, u), m.compiled().rhs(0, x, u), rtol=1e-12)

@@ -20,9 +20,13 @@ from gustwing.models import (
 )
 
 
+LINEAR = [n for n in BUILTINS if n != "uav"]
+
+
 @pytest.fixture(scope="module")
 def models():
-    return {name: builtin(name).build() for name in BUILTINS}
+    # the paper's (linear) models; the flying uav has its own tests in tests/flight
+    return {name: builtin(name).build() for name in LINEAR}
 
 
 @pytest.fixture(scope="module")
@@ -155,7 +159,7 @@ def test_feather_positions_fill_the_patch():
     assert len({tuple(p) for p in pos}) == 16
 
 
-@pytest.mark.parametrize("name", list(BUILTINS))
+@pytest.mark.parametrize("name", LINEAR)
 def test_export_and_read_back_gives_the_same_state_space(name, tmp_path, statespaces):
     path = tmp_path / f"{name}.toml"
     path.write_text(to_toml(builtin(name)))
@@ -170,7 +174,14 @@ def test_every_parameter_has_a_unit_and_a_source():
     ps = default_parameters()
     for name in ps:
         p = ps.get(name)
-        assert p.source in ("table2", "paper", "standard", "assumed", "calibrated"), name
+        assert p.source in (
+            "table2",
+            "paper",
+            "published",
+            "standard",
+            "assumed",
+            "calibrated",
+        ), name
         assert p.unit, name
         assert p.description, name
 

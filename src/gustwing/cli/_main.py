@@ -240,6 +240,9 @@ def cmd_models(args) -> int:
 
     rows = []
     for name, b in BUILTINS.items():
+        if b.counts is not None:  # a large model that says its sizes without a build
+            rows.append((name, *b.counts(), b.description))
+            continue
         model = builtin(name).build()
         rows.append(
             (

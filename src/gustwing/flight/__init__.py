@@ -11,7 +11,7 @@ from .._lazy import lazy_exports
 if TYPE_CHECKING:
     from ._modes import Mode, Modes, modes
     from ._trim import Trim, TrimError, trim
-    from ._uav import UAV_OUTPUTS, UAV_PARAMETERS, uav
+    from ._uav import UAV_OUTPUTS, UAV_PARAMETERS, uav, uav_counts
 
 __getattr__, __dir__ = lazy_exports(
     __name__,
@@ -25,6 +25,7 @@ __getattr__, __dir__ = lazy_exports(
         "UAV_OUTPUTS": "._uav",
         "UAV_PARAMETERS": "._uav",
         "uav": "._uav",
+        "uav_counts": "._uav",
     },
 )
 
@@ -38,4 +39,5 @@ __all__ = [
     "modes",
     "trim",
     "uav",
+    "uav_counts",
 ]

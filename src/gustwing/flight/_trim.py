@@ -163,11 +163,24 @@ def trim(model, *, tol: float = 1e-10, max_iter: int = 60) -> Trim:
     from scipy.optimize import root
 
     p = {k: v.value for k, v in model.parameters.items()}
-    for need in ("V_flight", "m_total", "a_wing", "semi_span"):
+    for need in ("V_flight", "m_total", "a_wing", "semi_span", "CL_max"):
         if need not in p:
             raise TrimError(f"model '{model.name}': trim needs the uav (no parameter '{need}')")
-    if not (p["V_flight"] > 0):
-        raise TrimError(f"V_flight must be > 0 m/s to trim, found {p['V_flight']:g}")
+    if not (p["V_flight"] > 0 and p["rho"] > 0):
+        raise TrimError(
+            f"V_flight (found {p['V_flight']:g} m/s) and rho (found {p['rho']:g} kg/m^3) "
+            "must be > 0 to trim"
+        )
+    cl_needed = (
+        p["m_total"] * p["g"] / (p["rho"] * p["V_flight"] ** 2 * p["semi_span"] * p["chord"])
+    )
+    if cl_needed > p["CL_max"]:
+        raise TrimError(
+            f"no steady glide at V_flight = {p['V_flight']:g} m/s: the weight needs CL = "
+            f"{cl_needed:.3g}, more than the wing gives before it stalls (CL_max = "
+            f"{p['CL_max']:.3g}); fly at least "
+            f"{p['V_flight'] * math.sqrt(cl_needed / p['CL_max']):.3g} m/s"
+        )
     cm = model.compiled()
     states, inputs = model.states, model.inputs
     full = "body.Mu.p" in states

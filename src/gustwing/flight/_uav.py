@@ -50,7 +50,7 @@ from ..models import (
 from ._body import Q, U, W, add_body
 from ._wings import add_wing_structure, wing_modes
 
-__all__ = ["uav", "UAV_OUTPUTS", "UAV_PARAMETERS"]
+__all__ = ["uav", "uav_counts", "UAV_OUTPUTS", "UAV_PARAMETERS"]
 
 #: Parameters of the uav from the parameter table (besides the feathers').
 UAV_PARAMETERS = (
@@ -107,6 +107,29 @@ UAV_OUTPUTS = {
 }
 
 SIDES = ("left", "right")
+
+
+def uav_counts(
+    *,
+    n_strips: int = 8,
+    n_feathers: int = 16,
+    n_modes: int = 2,
+    aero: str = "unsteady",
+    stall: bool = False,
+    gms: bool = True,
+    rigid: bool = False,
+    dof: str = "full",
+) -> tuple[int, int, int]:
+    """``(states, inputs, outputs)`` of :func:`uav` with these options, without
+    building it (``gustwing models`` lists them; a test holds them to the build)."""
+    del stall  # a cap changes no count
+    body = 6 if dof == "full" else 3
+    wing = 2 * ((0 if rigid else n_modes) + 1) + n_strips * (5 if aero == "unsteady" else 0)
+    feathers = n_feathers if gms else 0
+    states = body + 2 * wing + 1 + 2 * 8 * feathers
+    inputs = 3 + (dof == "plunge") + 2 * 4 * feathers
+    outputs = len(UAV_OUTPUTS) + 2 * 6 * feathers
+    return states, inputs, outputs
 
 
 def _derived(bg: BondGraph, ps: ParameterSet, n_strips: int, m_gms: float) -> None:

@@ -24,6 +24,7 @@ class Builtin:
     factory: Callable[..., BondGraph]
     options: tuple[str, ...]  # factory keywords it accepts: n_feathers, n_modes, modal
     trimmed: bool = False  # simulations start from its trim (gustwing.flight.trim)
+    counts: Callable[[], tuple[int, int, int]] | None = None  # (states, inputs, outputs)
 
 
 def _uav(ps, **options):
@@ -32,6 +33,12 @@ def _uav(ps, **options):
     from importlib import import_module
 
     return import_module("gustwing.flight").uav(ps, **options)
+
+
+def _uav_counts() -> tuple[int, int, int]:
+    from importlib import import_module
+
+    return import_module("gustwing.flight").uav_counts()
 
 
 def _wing_gms(ps, n_feathers=16, n_modes=2, modal="table2", aero="paper", stall=False):
@@ -82,6 +89,7 @@ BUILTINS: dict[str, Builtin] = {
             _uav,
             ("n_strips", "n_feathers", "n_modes", "aero", "stall", "gms", "rigid", "dof"),
             trimmed=True,
+            counts=_uav_counts,
         ),
     )
 }

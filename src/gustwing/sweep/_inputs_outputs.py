@@ -24,8 +24,16 @@ def _key_of(data: Mapping, name: str) -> str:
     return name
 
 
-def _inputs(data: Mapping, names: tuple[str, ...]):
-    """Each model input's spec (exact names first, then patterns in file order), and the seeds."""
+#: The spec of an input that a trimmed model holds at its trim value.
+TRIM = "trim"
+
+
+def _inputs(data: Mapping, names: tuple[str, ...], trimmed: bool = False):
+    """Each model input's spec (exact names first, then patterns in file order), and the seeds.
+
+    ``trimmed``: the model starts from its trim (the ``uav``), and an input given no
+    spec is held at its trim value (the spec :data:`TRIM`).
+    """
     table = _table(data, "inputs")
     seeds = None
     if "seeds" in table:
@@ -61,12 +69,17 @@ def _inputs(data: Mapping, names: tuple[str, ...]):
                 out.append((n, v))
                 break
     missing = [n for n in names if n not in dict(out)]
+    if trimmed:
+        out += [(n, TRIM) for n in missing]
+        missing = []
     if missing:
         raise _fail(
             "inputs",
             f"no signal for input(s) {', '.join(missing)}; every input needs one "
             '(a number, a spec such as "step:1", or "*" = 0 for all the others)',
         )
+    order = {n: i for i, n in enumerate(names)}
+    out.sort(key=lambda nv: order[nv[0]])
     out_t = tuple((n, v if isinstance(v, str) else float(v)) for n, v in out)
     return out_t, seeds
 

@@ -26,7 +26,7 @@ from ..errors import GustwingError, InputError
 from ._cases import _OPTIONAL, DISTRIBUTIONS, Case, _cases, _normal_mass
 from ._cases import case_id as case_id
 from ._checks import _fail, _near, _number, _positive, _table, _what
-from ._inputs_outputs import _inputs, _key_of, _outputs
+from ._inputs_outputs import TRIM, _inputs, _key_of, _outputs
 from ._recipe import SEED as SEED
 from ._recipe import Recipe, SweepSpec, _substitute
 from ._recipe import exceed_column as exceed_column
@@ -221,7 +221,7 @@ def _parse(data, source, base_dir, extra_files, set_values, option_overrides) ->
         key = "options" if opts and any(k in str(err) for k in opts) else "model"
         raise _fail(key, f"'{model}' does not build: {err}") from None
 
-    inputs, seeds = _inputs(data, tuple(built.inputs))
+    inputs, seeds = _inputs(data, tuple(built.inputs), trimmed=BUILTINS[model].trimmed)
     outs = _outputs(data, tuple(built.output_names))
 
     t_end = _positive(data, "t_end")
@@ -269,6 +269,8 @@ def _parse(data, source, base_dir, extra_files, set_values, option_overrides) ->
 
     first = None if seeds is None else seeds[0]
     for name, s in inputs:
+        if s == TRIM:
+            continue  # held at the trim's value
         try:
             as_signal(_substitute(s, first), name)
         except GustwingError as err:

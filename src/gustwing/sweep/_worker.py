@@ -9,21 +9,27 @@ from typing import Any
 import numpy as np
 
 from ._cases import Case
+from ._inputs_outputs import TRIM
 from ._recipe import SEED, Recipe, SweepSpec, _substitute, exceed_column
 
 
 @lru_cache(maxsize=16)
-def _system(model: str, options: tuple, params: tuple) -> tuple[Any, dict[str, float]]:
-    """The system to simulate for one parameter set: cached per worker process."""
-    from ..models import builtin
+def _system(model: str, options: tuple, params: tuple) -> tuple[Any, dict[str, float], Any]:
+    """The system to simulate for one parameter set, its constant sources, and its
+    trim (None unless the built-in starts from one): cached per worker process."""
+    from ..models import BUILTINS, builtin
     from ..models._params import default_parameters
 
     # a parameter file only overrides defaults, so ``params`` names no others
     ps = default_parameters().updated(dict(params), source="sweep")
     built = builtin(model, ps, **dict(options)).build()
     if built.is_linear:
-        return built.statespace(), dict(built.fixed_inputs)
-    return built, {}
+        return built.statespace(), dict(built.fixed_inputs), None
+    if BUILTINS[model].trimmed:
+        from ..flight import trim
+
+        return built, {}, trim(built)
+    return built, {}, None
 
 
 @lru_cache(maxsize=256)
@@ -44,6 +50,8 @@ def _signals(recipe: Recipe, seed: int | None) -> dict[str, Any]:
     built: dict[str | float, Any] = {}
     out = {}
     for name, spec in recipe.inputs:
+        if spec == TRIM:
+            continue  # the trim's value, set by run_case
         if not (isinstance(spec, str) and SEED in spec):
             out[name] = _fixed_signal(spec, name)
             continue
@@ -64,10 +72,20 @@ def run_case(recipe: Recipe, case: Case) -> dict[str, Any]:
     start = time.perf_counter()
     params = dict(recipe.base)
     params.update(case.parameters)
-    system, fixed = _system(recipe.model, recipe.options, tuple(sorted(params.items())))
+    system, fixed, tr = _system(recipe.model, recipe.options, tuple(sorted(params.items())))
     inputs = _signals(recipe, case.seed)
     inputs.update({n: Constant(float(v)) for n, v in fixed.items()})
-    res = simulate(system, inputs, t_end=recipe.t_end, dt=recipe.dt, method=recipe.method)
+    x0 = None
+    if tr is not None:
+        from ..gusts import delayed, penetration_delays
+
+        # from the trim; each gust input meets the frozen gust at its own place
+        x0 = dict(tr.state)
+        inputs.update({n: Constant(tr.inputs[n]) for n, v in recipe.inputs if v == TRIM})
+        for n, tau in penetration_delays(system.inputs, system.parameters, tr.V).items():
+            if tau and dict(recipe.inputs)[n] != TRIM:
+                inputs[n] = delayed(inputs[n], tau)
+    res = simulate(system, inputs, t_end=recipe.t_end, dt=recipe.dt, method=recipe.method, x0=x0)
     row: dict[str, Any] = {"case_id": case.case_id, "seed": case.seed}
     row.update(case.parameters)
     row.update(statistics(recipe, res))

@@ -1,0 +1,62 @@
+"""A sweep of the uav starts from its trim and holds what it is not given there."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gustwing.flight import trim, uav
+from gustwing.sweep import parse_spec
+from gustwing.sweep._inputs_outputs import TRIM
+from gustwing.sweep._worker import run_case
+
+SPEC = {
+    "model": "uav",
+    "t_end": 1.0,
+    "dt": 0.01,
+    "options": {"n_feathers": 2, "n_strips": 4},
+    "inputs": {
+        "wing.gust": "one-minus-cosine:H=3,V=8,U_ds={seed}",
+        "tail.gust": "one-minus-cosine:H=3,V=8,U_ds={seed}",
+        "seeds": {"count": 2, "start": 0},
+    },
+    "outputs": {"names": ["nz", "theta"], "history": True},
+}
+
+
+def test_a_uav_sweep_needs_only_its_gusts_and_starts_trimmed() -> None:
+    spec = parse_spec(SPEC)
+    held = [n for n, v in spec.recipe.inputs if v == TRIM]
+    assert "delta_e" in held and "wing_left.feather1.gust" in held
+    case0, case1 = spec.cases
+    tr = trim(uav(n_feathers=2, n_strips=4).build())
+    quiet = run_case(spec.recipe, case0)  # U_ds = 0: the trimmed glide, undisturbed
+    np.testing.assert_allclose(quiet["nz:history"], tr.outputs["nz"], rtol=1e-7)
+    np.testing.assert_allclose(quiet["theta:history"], tr.theta, atol=1e-7)
+    gusty = run_case(spec.recipe, case1)  # 1 m/s: the load factor rises
+    assert gusty["nz:peak"] > tr.outputs["nz"] + 0.05
+
+
+def test_the_tail_meets_the_gust_later_in_a_sweep_too() -> None:
+    # with the gust on the tail only, nothing happens until the air reaches it:
+    # (x_cg + l_tail) / V = 0.9 m / 8 m/s = 0.1125 s
+    spec = parse_spec(
+        SPEC
+        | {
+            "inputs": {
+                "tail.gust": "step:amp={seed},t0=0",
+                "seeds": {"count": 1, "start": 1},
+            }
+        }
+    )
+    row = run_case(spec.recipe, spec.cases[0])
+    nz = np.asarray(row["nz:history"])
+    t = np.arange(nz.size) * 0.01
+    assert np.ptp(nz[t < 0.11]) < 1e-9
+    assert np.ptp(nz[t > 0.12]) > 1e-3
+
+
+@pytest.mark.parametrize("key", ["delta_e"])
+def test_an_input_given_in_a_uav_sweep_is_used(key) -> None:
+    spec = parse_spec(SPEC | {"inputs": {key: 0.0}})
+    assert dict(spec.recipe.inputs)[key] == 0.0
