@@ -19,7 +19,6 @@ from gustwing.models import (
     pinned_free_roots,
 )
 
-
 LINEAR = [n for n in BUILTINS if n != "uav"]
 
 
