@@ -94,24 +94,29 @@ def test_an_untrimmable_aircraft_is_a_trim_error_naming_why(sets, word) -> None:
         trim(m)
 
 
-def test_small_gusts_meet_the_linearisation(small) -> None:
-    # the nonlinear model and its tangent at the trim, through a 3 mm/s gust with its
-    # penetration delays: they differ by second-order terms, about U/V = 4e-4 of the
-    # response, so 1e-3 of the peak (the solver's error, 1e-10 of the trim's states,
-    # is 1e-5 of the peak)
+@pytest.mark.parametrize(("gms", "tol"), [(False, 1e-3), (True, 1e-2)])
+def test_small_gusts_meet_the_linearisation(gms, tol) -> None:
+    # the nonlinear model and its tangent at the trim, through a 1 mm/s gust with its
+    # penetration delays: they differ by second-order terms, of order U/V = 1.2e-4 of
+    # the response (3 mm/s gives 1.2e-3 in theta: it scales), so 1e-3 of the peak
+    # (the solver's error, 1e-10 of the trim's states, is 1e-4 of it). With the GMS, the relief's clip max(theta, 0) has its
+    # kink at the closed feather, the trim: its tangent is one-sided there, and the
+    # relief (a few % of the response) is off by its asymmetric part: 1e-2
     from gustwing.gusts import penetration_delays
 
-    m, tr = small
+    m = uav(gms=gms, **SMALL).build()
+    tr = trim(m)
     ss = m.linearize(dict(tr.state), dict(tr.inputs))
-    g = parse_gust("one-minus-cosine:H=3,V=8,U_ds=0.003")
+    g = parse_gust("one-minus-cosine:H=3,V=8,U_ds=0.001")
     taus = penetration_delays(m.inputs, m.parameters, 8.0)
     gusts = {n: g.delayed(t) for n, t in taus.items()}
     nl = simulate(
         m, dict(tr.inputs) | gusts, t_end=2.0, dt=0.005, x0=dict(tr.state), rtol=1e-10, atol=1e-12
     )
     lin = simulate(ss, {n: 0.0 for n in ss.inputs} | gusts, t_end=2.0, dt=0.005)
-    for out in ("nz", "q", "theta", "M_root_left", "wing_left.feather1.theta"):
+    outs = ["nz", "q", "theta", "M_root_left"] + (["wing_left.feather1.theta"] if gms else [])
+    for out in outs:
         d_nl = nl[out] - tr.outputs[out]
         peak = np.max(np.abs(d_nl))
         assert peak > 0
-        np.testing.assert_allclose(d_nl, lin[out], atol=1e-3 * peak, err_msg=out)
+        np.testing.assert_allclose(d_nl, lin[out], atol=tol * peak, err_msg=out)

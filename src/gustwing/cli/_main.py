@@ -175,7 +175,8 @@ def cmd_simulate(args) -> int:
 
     x0, held = start_from_trim(args, model, _floats(args.x0, "--x0"), set(inputs))
     inputs.update(held)
-    res = simulate(model, inputs, t_end=args.t_end, dt=args.dt, x0=x0, method=args.method)
+    tols = {k: v for k, v in (("rtol", args.rtol), ("atol", args.atol)) if v is not None}
+    res = simulate(model, inputs, t_end=args.t_end, dt=args.dt, x0=x0, method=args.method, **tols)
     res.to_csv(args.out)
     print(
         f"wrote {args.out}: {len(res.t)} samples of {len(res.outputs)} outputs and "
@@ -304,9 +305,13 @@ def cmd_reproduce(args) -> int:
 
     if args.calibration:
         ps = load_parameters([*(args.params or []), args.calibration], _floats(args.set, "--set"))
-        res = reproduce(args.out, ps, calibrated=True, progress=not args.quiet)
+        res = reproduce(
+            args.out, ps, calibrated=True, progress=not args.quiet, flight=not args.no_flight
+        )
     else:
-        res = reproduce(args.out, _start_params(args), progress=not args.quiet)
+        res = reproduce(
+            args.out, _start_params(args), progress=not args.quiet, flight=not args.no_flight
+        )
     rows = res.rows
     print(f"{'id':<34} {'paper':>10} {'model':>12} {'error':>9}  role")
     for r in rows:
@@ -440,6 +445,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="auto (exact for linear models, cvodes for nonlinear ones), exact, cvodes "
         "(compiled, CasADi's CVODES), or SciPy's RK45, DOP853, Radau, BDF, LSODA (interpretive)",
     )
+    s.add_argument(
+        "--rtol", type=float, metavar="R", help="relative tolerance of the solver (default 1e-8)"
+    )
+    s.add_argument(
+        "--atol", type=float, metavar="A", help="absolute tolerance of the solver (default 1e-10)"
+    )
     s.set_defaults(fn=cmd_simulate)
 
     s = sub.add_parser(
@@ -519,6 +530,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--params", action="append", metavar="FILE.toml")
     s.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    s.add_argument(
+        "--no-flight",
+        action="store_true",
+        help="leave out the UAV's flights through gusts (the paper's figures only: 25 s "
+        "instead of about 3 min)",
+    )
     s.set_defaults(fn=cmd_reproduce)
 
     s = sub.add_parser("demo", help="run every command on the example model")

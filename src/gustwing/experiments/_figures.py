@@ -152,3 +152,22 @@ def physical_figure(runs) -> Figure:
         ax.legend(fontsize=7)
     fig.suptitle("Unsteady lift (Küssner, Wagner), capped at stall", fontsize=10)
     return fig
+
+
+def flight_figure(study) -> Figure:
+    """The UAV's load factor in flight, GMS latched and active: a 1-cosine gust and turbulence."""
+    fig = _figure(9.0, 3.8)
+    cases = list(dict.fromkeys(c.case for c in study.cases))
+    shown = [cases[0], next(c for c in cases if c.startswith("Dryden"))]
+    for k, case in enumerate(shown):
+        ax = fig.add_subplot(1, len(shown), k + 1)
+        for c in (c for c in study.cases if c.case == case):
+            ax.plot(c.t, c.nz, lw=1.2, label="GMS active" if c.gms else "GMS latched")
+        ax.axhline(study.trim["nz"], color="0.5", lw=0.6, ls=":")
+        ax.set_title(case, fontsize=9)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("load factor nz")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

@@ -159,6 +159,7 @@ def report_markdown(
     figures: list[tuple[str, str]],
     elapsed: float,
     physical=(),
+    flight=None,
 ) -> str:
     """The report as Markdown (figures referenced by file name)."""
     env = envelope()
@@ -228,6 +229,8 @@ def report_markdown(
             "|" + "---|" * len(_PHYS_HEAD),
         ]
         lines += ["| " + " | ".join(r) + " |" for r in physical_table(physical)]
+    if flight is not None:
+        lines += ["", *flight.markdown()]
     lines += ["", "## What the model does differently from the paper", ""]
     lines += [f"- {d}" for d in DIFFERENCES]
     lines += ["- The full list, element by element: `docs/models.md`.", "", "## Figures", ""]
@@ -244,6 +247,35 @@ def report_markdown(
     return "\n".join(lines)
 
 
+def _markdown_html(lines: list[str]) -> str:
+    """The few Markdown forms of a report section (headings, tables, paragraphs) as HTML."""
+    esc = html.escape
+    out, table = [], []
+
+    def flush() -> None:
+        if table:
+            rows = [r for r in table if not set(r.replace("|", "").strip()) <= {"-"}]
+            cells = [[c.strip() for c in r.strip().strip("|").split("|")] for r in rows]
+            head = "".join(f"<th>{esc(c)}</th>" for c in cells[0])
+            body = "".join(
+                "<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in cells[1:]
+            )
+            out.append(f"<table><tr>{head}</tr>{body}</table>")
+            table.clear()
+
+    for line in lines:
+        if line.startswith("|"):
+            table.append(line)
+            continue
+        flush()
+        if line.startswith("## "):
+            out.append(f"<h2>{esc(line[3:])}</h2>")
+        elif line:
+            out.append(f"<p>{esc(line).replace('`', '')}</p>")
+    flush()
+    return "\n".join(out)
+
+
 def report_html(
     markdown_rows: list[Row],
     calibration: dict,
@@ -251,6 +283,7 @@ def report_html(
     folder: Path,
     elapsed: float,
     physical=(),
+    flight=None,
 ) -> str:
     """One self-contained HTML page: the same content, PNG figures embedded as data URIs."""
     esc = html.escape
@@ -289,8 +322,10 @@ def report_html(
     parts += [
         f"<h2>The physical envelope</h2><p>Gust angles atan(w/V) from {env['min']:.1f} to "
         f"{env['max']:.1f} degrees for 15-35 m/s gusts at 5-10 m/s: deep stall.</p>",
-        "<h2>What the model does differently</h2><ul>",
     ]
+    if flight is not None:
+        parts.append(_markdown_html(flight.markdown()))
+    parts += ["<h2>What the model does differently</h2><ul>"]
     parts += [f"<li>{esc(d)}</li>" for d in DIFFERENCES] + ["</ul><h2>Figures</h2>"]
     for stem, title in figures:
         data = base64.b64encode((folder / f"{stem}.png").read_bytes()).decode("ascii")

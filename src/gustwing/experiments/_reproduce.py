@@ -16,6 +16,7 @@ from ..models import ParameterSet, builtin, default_parameters
 from . import _figures as figs
 from ._calibrate import Calibration, calibrate
 from ._compare import Row, compare
+from ._flight import FlightStudy, flight_study
 from ._paper import FEATHER_CASES
 from ._physical import PhysicalRun, physical_runs
 from ._report import report_html, report_markdown
@@ -38,6 +39,10 @@ FIGURES = (
         "gust loads, without and with GMS",
     ),
 )
+FLIGHT_FIGURE = (
+    "flight_gms",
+    "The GMS in flight: the gliding UAV's load factor, GMS latched and active",
+)
 
 
 @dataclass(frozen=True)
@@ -46,6 +51,7 @@ class Reproduction:
 
     rows: tuple[Row, ...]
     physical: tuple[PhysicalRun, ...]
+    flight: FlightStudy | None
     calibration: Calibration | None
     params: ParameterSet
     files: tuple[Path, ...]
@@ -85,6 +91,8 @@ def reproduce(
     *,
     calibrated: bool = False,
     progress: bool | Callable[[str], None] = True,
+    flight: bool = True,
+    flights: int = 8,
 ) -> Reproduction:
     """Regenerate Figs. 12-18 and Table 1 with a comparison and a report.
 
@@ -100,11 +108,18 @@ def reproduce(
         ``gustwing calibrate``): skip the fit and use them as they are.
     progress : bool or callable
         Print one line per step on stderr, or call this with each step's name.
+    flight : bool
+        Also fly the UAV through gusts and turbulence with and without GMS (see
+        :mod:`gustwing.experiments._flight`; about two minutes).
+    flights : int
+        Turbulent flights per configuration in its Monte Carlo.
     """
     t0 = time.perf_counter()
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    step = progress if callable(progress) else _Progress(10, enabled=bool(progress))
+    step = (
+        progress if callable(progress) else _Progress(14 if flight else 10, enabled=bool(progress))
+    )
     ps = params or default_parameters()
     cal = None
     if not calibrated:
@@ -159,6 +174,12 @@ def reproduce(
         cols += [r.z, r.force]
         head += [f"z_{tag}", f"force_{tag}"]
     files.append(_csv(folder / "physical_loads.csv", head, cols))
+    study = None
+    figures = list(FIGURES)
+    if flight:
+        study = flight_study(ps, folder, flights=flights, step=step)
+        files += figs.save_figure(figs.flight_figure(study), folder, FLIGHT_FIGURE[0])
+        figures.append(FLIGHT_FIGURE)
     step("counting the states of the models")
     n_states = {n: len(builtin(n, ps).build().states) for n in ("feather", "gms", "wing-gms")}
     step("comparing with the paper")
@@ -178,13 +199,15 @@ def reproduce(
         }
     elapsed = time.perf_counter() - t0
     atomic_write_text(
-        folder / "report.md", report_markdown(rows, calib, list(FIGURES), elapsed, phys)
+        folder / "report.md", report_markdown(rows, calib, figures, elapsed, phys, study)
     )
     atomic_write_text(
-        folder / "report.html", report_html(rows, calib, list(FIGURES), folder, elapsed, phys)
+        folder / "report.html", report_html(rows, calib, figures, folder, elapsed, phys, study)
     )
     files += [folder / "report.md", folder / "report.html"]
     if cal:
         files.append(folder / "calibration.toml")
     step(f"done: {folder / 'report.html'}")
-    return Reproduction(tuple(rows), tuple(phys), cal, ps, tuple(files), time.perf_counter() - t0)
+    return Reproduction(
+        tuple(rows), tuple(phys), study, cal, ps, tuple(files), time.perf_counter() - t0
+    )

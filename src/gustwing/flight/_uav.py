@@ -224,7 +224,7 @@ def _add_feathers(
     by_strip: dict[int, list[str]] = {}
     if n_feathers == 0:
         return by_strip
-    proto = feather(ps, base="port", n_share=n_feathers, aero="quasi-steady")
+    proto = feather(ps, base="port", n_share=n_feathers, aero="quasi-steady", aero_frame="base")
     le = ps["x_cg"] - ps["x_wing"] - ps["chord"] / 4  # leading edge aft of the nose
     for i, (xs, yc, surf) in enumerate(feather_positions(n_feathers, ps), 1):
         f = f"{P}.feather{i}"
@@ -361,11 +361,12 @@ def uav(
         for k in range(1, n_strips + 1):
             relief = ""
             for f in by_strip.get(k, []):
-                # the feather carries its share of the patch's load (gust and motion) to
-                # the wing itself, and an open one lets its gust share through (the
-                # bilinear relief, clipped): both come off the strip's lift
+                # the feather carries its share of the patch's gust load to the wing
+                # itself (the strip keeps the lift of the wing's own motion), and an
+                # open one lets its share through (the bilinear relief, clipped): both
+                # come off the strip's lift
                 relief += (
-                    f" + c_feather*({f}.gust - {P}.gms.skeleton.f)"
+                    f" + c_feather*{f}.gust"
                     f" + c_feather*{f}.gust*min(max({f}.theta, 0), theta_open)/theta_open"
                 )
             z, x, lift = _strip_forces(bg, f"{P}.s{k}", aero=aero, stall=stall, relief=relief)

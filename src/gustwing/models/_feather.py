@@ -197,6 +197,7 @@ def feather(
     base: str = "fixed",
     n_share: int = 16,
     aero: str = "paper",
+    aero_frame: str = "absolute",
 ) -> BondGraph:
     """The EM feather: 8 states, inputs ``gust``, ``F_link``, ``i_cmd``.
 
@@ -212,6 +213,11 @@ def feather(
         ``"paper"``: the flap's share of the wing's ``c_aero_wing``; otherwise the
         flap's share of the quasi-steady lift ``0.5 rho V a S`` (the flap's own
         lag is neglected: its chord is a third of the wing's).
+    aero_frame : {"absolute", "base"}
+        What the flap's gust load ``c (w - v)`` takes as ``v``: its absolute
+        velocity (a wing held at its root: the paper's), or its velocity relative
+        to its base (a wing in flight, whose own motion is already in the lift of
+        the wing the base sits on; the source of flow becomes an MSf ``gust + B.f``).
     n_share : int
         Number of feathers sharing the patch's part of the wing's gust load: a
         flap's gust-to-force factor is ``c_aero_wing * (patch area / wing area) /
@@ -243,7 +249,13 @@ def feather(
         description=f"share of the patch's gust load carried by one of {n_share} feathers",
     )
     bg.input("i_cmd")
+    if aero_frame not in ("absolute", "base"):
+        raise ValueError(f"feather: aero_frame must be 'absolute' or 'base', found {aero_frame!r}")
     for name, kind, kw, meaning in _ELEMENTS:
+        if name == "gust" and aero_frame == "base":
+            bg.input("gust")
+            kind, kw = "MSf", {"expr": "gust + B.f"}
+            meaning = "gust velocity on the flap, seen from its moving base [m/s] (MSf)"
         if name == "Raero" and aero != "paper":
             kw = {"value": "0.5*rho*V_flight*a_lift*patch_span*patch_chord*feather_share"}
             meaning = "quasi-steady lift factor of the flap, 0.5 rho V a S_flap"

@@ -45,10 +45,11 @@ def _table(data: Mapping, key: str) -> dict[str, Any]:
     return dict(value)
 
 
-def _positive(data: Mapping, key: str) -> float:
+def _positive(data: Mapping, key: str, unit: str = "s") -> float:
+    what = "a time in s" if unit == "s" else f"a number ({unit})"
     if key not in data:
-        raise _fail(key, "missing; expected a time in s, > 0")
+        raise _fail(key, f"missing; expected {what}, > 0")
     v = data[key]
     if not _number(v) or v <= 0:
-        raise _fail(key, f"expected a finite number of s, > 0, found {_what(v)}")
+        raise _fail(key, f"expected {what} (finite), > 0, found {_what(v)}")
     return float(v)

@@ -37,6 +37,8 @@ class Recipe:
         Keep ``max |y|``, the RMS of ``y``, and the whole time history.
     exceed : tuple of (str, tuple of float)
         Per output, the levels whose exceedances are counted.
+    rtol, atol : float
+        The solver's tolerances (those of :func:`gustwing.simulate.simulate` by default).
     """
 
     model: str
@@ -51,6 +53,8 @@ class Recipe:
     rms: bool
     exceed: tuple[tuple[str, tuple[float, ...]], ...]
     history: bool
+    rtol: float = 1e-8
+    atol: float = 1e-10
 
     def to_dict(self) -> dict[str, Any]:
         """The recipe as plain JSON-able data (what ``sweep.json`` records)."""
@@ -67,6 +71,11 @@ class Recipe:
             "rms": self.rms,
             "exceed": {o: list(v) for o, v in self.exceed},
             "history": self.history,
+            **(
+                {"rtol": self.rtol, "atol": self.atol}
+                if (self.rtol, self.atol) != (1e-8, 1e-10)
+                else {}
+            ),
         }
 
     @property

@@ -44,6 +44,8 @@ _TOP = (
     "t_end",
     "dt",
     "method",
+    "rtol",
+    "atol",
     "outputs",
 )
 
@@ -226,6 +228,9 @@ def _parse(data, source, base_dir, extra_files, set_values, option_overrides) ->
 
     t_end = _positive(data, "t_end")
     dt = _positive(data, "dt")
+    # the solver's tolerances (simulate's defaults unless given)
+    rtol = _positive(data, "rtol", "relative tolerance") if "rtol" in data else 1e-8
+    atol = _positive(data, "atol", "absolute tolerance") if "atol" in data else 1e-10
     method = data.get("method", "auto")
     from ..simulate._simulate import _grid, _method
 
@@ -250,6 +255,8 @@ def _parse(data, source, base_dir, extra_files, set_values, option_overrides) ->
         dt=dt,
         method=method,
         outputs=outs["names"],
+        rtol=rtol,
+        atol=atol,
         peak=outs["peak"],
         rms=outs["rms"],
         exceed=outs["exceed"],

@@ -85,7 +85,16 @@ def run_case(recipe: Recipe, case: Case) -> dict[str, Any]:
         for n, tau in penetration_delays(system.inputs, system.parameters, tr.V).items():
             if tau and dict(recipe.inputs)[n] != TRIM:
                 inputs[n] = delayed(inputs[n], tau)
-    res = simulate(system, inputs, t_end=recipe.t_end, dt=recipe.dt, method=recipe.method, x0=x0)
+    res = simulate(
+        system,
+        inputs,
+        t_end=recipe.t_end,
+        dt=recipe.dt,
+        method=recipe.method,
+        x0=x0,
+        rtol=recipe.rtol,
+        atol=recipe.atol,
+    )
     row: dict[str, Any] = {"case_id": case.case_id, "seed": case.seed}
     row.update(case.parameters)
     row.update(statistics(recipe, res))
