@@ -99,8 +99,9 @@ def test_small_gusts_meet_the_linearisation(gms, tol) -> None:
     # the nonlinear model and its tangent at the trim, through a 1 mm/s gust with its
     # penetration delays: they differ by second-order terms, of order U/V = 1.2e-4 of
     # the response (3 mm/s gives 1.2e-3 in theta: it scales), so 1e-3 of the peak
-    # (the solver's error, 1e-10 of the trim's states, is 1e-4 of it). With the GMS, the relief's clip max(theta, 0) has its
-    # kink at the closed feather, the trim: its tangent is one-sided there, and the
+    # (the solver's error, 1e-10 of the trim's states, is 1e-4 of it). With the GMS,
+    # the relief's clip max(theta, 0) has its kink at the closed feather, the trim:
+    # its tangent is one-sided there, and the
     # relief (a few % of the response) is off by its asymmetric part: 1e-2
     from gustwing.gusts import penetration_delays
 
