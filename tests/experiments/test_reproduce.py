@@ -59,6 +59,21 @@ def test_files(results):
     assert not list(results.glob(".*")), "temporary files left behind"
 
 
+def test_the_report_answers_the_gms_question_in_flight(results):
+    from gustwing.experiments._reproduce import FLIGHT_FIGURE
+
+    for ext in ("png", "svg", "csv"):
+        assert (results / f"{FLIGHT_FIGURE[0]}.{ext}").stat().st_size > 100
+    md = (results / "report.md").read_text()
+    section = md.split("## The GMS in flight")[1].split("\n## ")[0]
+    rows = [r for r in section.splitlines() if r.startswith("| 1-cosine") or "moderate" in r[:40]]
+    assert len(rows) == 5  # three 1-cosine gusts, Dryden, von Kármán
+    assert "Where stall begins" in section and "P(nz > 1.5)" in section
+    assert "The GMS in flight" in (results / "report.html").read_text()
+    csv = (results / f"{FLIGHT_FIGURE[0]}.csv").read_text().splitlines()
+    assert csv[0] == "case,gms,t,nz" and len(csv) > 1000
+
+
 def test_comparison_schema_ids_and_roles(results):
     rows = json.loads((results / "comparison.json").read_text())
     assert [r["id"] for r in rows] == IDS
@@ -130,7 +145,7 @@ def test_step_characteristics_agree_with_python_control(results):
 
 def test_report_html_is_self_contained(results):
     html = (results / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == len(FIGURES)
+    assert html.count("data:image/png;base64,") == len(FIGURES) + 1  # and the flight figure
     assert "src='http" not in html and 'src="http' not in html
 
 
@@ -175,6 +190,6 @@ def test_report_renders_in_a_browser(results):
         )
         page.screenshot(path=str(results / "report_screenshot.png"), full_page=True)
         browser.close()
-    assert loaded and all(loaded) and len(loaded) == len(FIGURES)
+    assert loaded and all(loaded) and len(loaded) == len(FIGURES) + 1
     assert errors == []
     assert (results / "report_screenshot.png").stat().st_size > 10_000

@@ -155,6 +155,19 @@ class FlightStudy:
         ]
         return lines
 
+    def to_csv(self, path: str | Path) -> Path:
+        """Every flight's load factor, long form: ``case,gms,t,nz``."""
+        from .._io import atomic_write_text
+
+        lines = ["case,gms,t,nz"]
+        for c in self.cases:
+            name = c.case.replace('"', "'")
+            lines += [
+                f'"{name}",{int(c.gms)},{t:.6g},{v:.10g}' for t, v in zip(c.t, c.nz, strict=True)
+            ]
+        atomic_write_text(Path(path), "\n".join(lines) + "\n")
+        return Path(path)
+
     def _stall_text(self) -> str:
         scan = ", ".join(
             f"{u:g} m/s: {a - self.trim['nz']:.3f} / {b - self.trim['nz']:.3f}"

@@ -179,6 +179,7 @@ def reproduce(
     if flight:
         study = flight_study(ps, folder, flights=flights, step=step)
         files += figs.save_figure(figs.flight_figure(study), folder, FLIGHT_FIGURE[0])
+        files.append(study.to_csv(folder / f"{FLIGHT_FIGURE[0]}.csv"))
         figures.append(FLIGHT_FIGURE)
     step("counting the states of the models")
     n_states = {n: len(builtin(n, ps).build().states) for n in ("feather", "gms", "wing-gms")}

@@ -8,6 +8,7 @@ feather-printed         8  Eqs. (1)-(8) as printed (inconsistent, kept to show i
 wing                    6  elastic pinned-free wing, rigid mode + 2 modes
 gms                   129  16 feathers on the skeleton I32
 wing-gms              134  the wing with the GMS (Fig. 11)
+uav                   355  the flying UAV (assembled in :mod:`gustwing.flight`)
 =================  ======  ==================================================
 """
 
