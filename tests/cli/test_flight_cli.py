@@ -35,6 +35,27 @@ def test_trim_at_another_speed_and_its_text(capsys) -> None:
         (["trim", "uav", "--aero", "paper"], ["error:", "aero"]),
         (["trim", "wing-gms", "--gms", "off"], ["error:", "does not take 'gms'"]),
         (["modes", "uav", "--strips", "0"], ["error:", "n_strips"]),
+        (["trim", "uav", "--set", "chord=0"], ["error:", "'chord' must be > 0"]),
+        (["trim", "uav", "--set", "CDA_body=-1"], ["error:", "'CDA_body' must be >= 0"]),
+        (
+            [
+                "simulate",
+                "uav",
+                "--x0",
+                "nosuch=1",
+                "--t-end",
+                "1",
+                "--dt",
+                "0.1",
+                "--out",
+                "x.csv",
+            ],
+            ["error:", "--x0 'nosuch'"],
+        ),
+        (
+            ["simulate", "uav", "--rtol", "0", "--t-end", "1", "--dt", "0.1", "--out", "x.csv"],
+            ["error:", "--rtol"],
+        ),
     ],
 )
 def test_what_cannot_be_trimmed_is_one_error_line(argv, words, capsys) -> None:
@@ -71,7 +92,7 @@ def test_simulate_uav_through_a_gust_starts_trimmed(tmp_path, capsys) -> None:
     argv = ["simulate", "uav", "--gust", "one-minus-cosine:H=4,V=8,U_ds=1", *SMALL]
     assert main([*argv, "--t-end", "1", "--dt", "0.01", "--out", str(out)]) == 0
     err = capsys.readouterr().err
-    assert "starting from the trim" in err and "delta_e = " in err and err.count("\n") == 1
+    assert "started from the trim" in err and "delta_e = " in err and err.count("\n") == 1
     data = np.genfromtxt(out, delimiter=",", names=True)
     from gustwing.flight import trim
     from gustwing.models import builtin
@@ -82,5 +103,9 @@ def test_simulate_uav_through_a_gust_starts_trimmed(tmp_path, capsys) -> None:
 
 
 def test_analyze_uav_at_its_trim(capsys) -> None:
-    assert main(["analyze", "uav", "--input", "wing.gust", "--output", "nz", *SMALL]) == 0
-    assert "pole" in capsys.readouterr().out.lower()
+    argv = ["analyze", "uav", "--input", "wing.gust", "--output", "nz", "--json", *SMALL]
+    assert main(argv) == 0
+    rep = json.loads(capsys.readouterr().out)
+    poles = np.array([complex(*p) if isinstance(p, list) else p for p in rep["poles"]])
+    # the linearisation at the trim is stable but for the neutral position states
+    assert np.sum(np.abs(poles) < 1e-9) == 2 and np.max(poles.real) < 1e-9

@@ -77,6 +77,9 @@ def test_lanchester_s_phugoid_where_its_assumptions_hold() -> None:
     # pitch damping is negligible, and no drag
     sets = STIFF | {"x_wing": -0.05, "Cm0_wing": 0.15, "S_tail": 0.002}
     sets |= {"CD0_wing": 0.0, "CD0_tail": 0.0, "CDA_body": 0.0, "e_oswald": 1e6}
+    # and the GMS's mass in the airframe, at the CG (behind it, on the wing, its
+    # weight would need more than the token tail to trim)
+    sets |= {"m_skeleton": 1e-15, "m_flap": 1e-15, "m_stack": 1e-15, "m_airframe": 1.478}
     m = uav(load_parameters([], sets), gms=False, rigid=True, aero="quasi-steady").build()
     ph = modes(m)["phugoid"]
     # 3 %: what is left of pitch damping and the body-axis coupling

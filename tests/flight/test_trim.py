@@ -86,12 +86,19 @@ def test_the_plunge_case_trims_level() -> None:
 
 @pytest.mark.parametrize(
     ("sets", "word"),
-    [({"V_flight": 3.0}, "stall"), ({"V_flight": 0.0}, "V_flight"), ({"l_tail": 0.01}, "tail")],
+    [({"V_flight": 3.0}, "stall"), ({"l_tail": 0.01}, "tail")],
 )
 def test_an_untrimmable_aircraft_is_a_trim_error_naming_why(sets, word) -> None:
     m = uav(load_parameters([], sets), gms=False, aero="quasi-steady").build()
     with pytest.raises(TrimError, match=word):
         trim(m)
+
+
+def test_a_parameter_the_uav_cannot_fly_with_is_named_when_it_is_built() -> None:
+    from gustwing.errors import ModelError
+
+    with pytest.raises(ModelError, match="'V_flight' must be > 0"):
+        uav(load_parameters([], {"V_flight": 0.0}))
 
 
 @pytest.mark.parametrize(("gms", "tol"), [(False, 1e-3), (True, 1e-2)])

@@ -178,7 +178,9 @@ def test_a_symmetric_uav_has_identical_wings() -> None:
     res = simulate(m, inputs, t_end=1.5, dt=0.01, x0=dict(tr.state))
     for left in [o for o in m.output_names if "left" in o]:
         right = left.replace("left", "right")
-        np.testing.assert_allclose(res[left], res[right], rtol=1e-9, atol=1e-12, err_msg=left)
+        # to 1e-9 of the output's size: the sums over the two wings round differently
+        scale = np.max(np.abs(res[left])) + 1e-300
+        np.testing.assert_allclose(res[left], res[right], rtol=0, atol=1e-9 * scale, err_msg=left)
     assert np.ptp(res["M_root_left"]) > 0.1  # the gust moved the wings (N m)
 
 
@@ -211,3 +213,59 @@ def test_the_uav_survives_a_model_file_round_trip(tmp_path) -> None:
     x = np.array([tr.state[s] for s in m.states]) * 1.01
     u = np.array([tr.inputs[s] for s in m.inputs]) + 0.1
     np.testing.assert_allclose(back.compiled().rhs(0, x, u), m.compiled().rhs(0, x, u), rtol=1e-12)
+
+
+def test_the_aerodynamic_forces_match_a_hand_computation() -> None:
+    # every strip, the tail, the fuselage and the camber moment by hand, on a state
+    # and inputs where nothing is zero: the surge and pitch rates and the load factor
+    sets = {"m_skeleton": 1e-15, "m_flap": 1e-15, "m_stack": 1e-15}
+    m = uav(load_parameters([], sets), gms=False, rigid=True, aero="quasi-steady", n_strips=4)
+    m = m.build()
+    p = _p(m)
+    idx = {s: i for i, s in enumerate(m.states)}
+    u, w, q, th, eps = 8.0, 0.6, 0.3, 0.05, 0.12
+    x = np.zeros(len(m.states))
+    x[idx["body.Mu.p"]] = p["m_total"] * u
+    x[idx["body.Mw.p"]] = p["m_heave"] * w
+    x[idx["body.Jq.p"]] = p["Iyy"] * q
+    x[idx["body.theta.q"]] = th
+    x[idx["tail.eps.q"]] = eps
+    c0 = p["wing_left.hinge.c"]
+    eta_dot = {"left": 0.2, "right": -0.1}  # hinge tip velocities relative to the body
+    for side, ed in eta_dot.items():
+        x[idx[f"wing_{side}.M_hinge.p"]] = p["wing_left.hinge.M"] * (ed + c0 * w)
+    gw, gt, de = 0.4, 0.2, -0.1
+    uin = np.zeros(len(m.inputs))
+    for name, v in (("wing.gust", gw), ("tail.gust", gt), ("delta_e", de)):
+        uin[m.inputs.index(name)] = v
+    rhs = m.compiled().rhs(0.0, x, uin)
+    out = dict(zip(m.output_names, m.compiled().output(0.0, x, uin), strict=True))
+
+    X = Z = M = 0.0  # noqa: N806
+    dy = p["semi_span"] / 4
+    for ed in eta_dot.values():
+        for k in range(4):
+            y = (k + 0.5) * dy
+            v = (w - p["x_wing"] * q) - y / p["semi_span"] * ed
+            W_k = v + gw  # noqa: N806
+            cl = p["a_wing"] * (p["i_wing"] + math.atan2(W_k, u))
+            cd = p["CD0_wing"] + p["k_induced"] * cl**2
+            half = 0.5 * p["rho"] * p["chord"] * dy * math.hypot(u, W_k)
+            Zk, Xk = -half * (cl * u + cd * W_k), half * (cl * W_k - cd * u)  # noqa: N806
+            X, Z, M = X + Xk, Z + Zk, M - p["x_wing"] * Zk  # noqa: N806
+    W_t = w + p["l_tail"] * q + gt  # noqa: N806
+    cl = p["a_tail"] * (p["i_tail"] + de + math.atan2(W_t, u) - p["deps_dalpha"] * eps)
+    cd = p["CD0_tail"] + cl**2 / (math.pi * p["e_oswald"] * p["AR_tail"])
+    half = 0.5 * p["rho"] * p["S_tail"] * math.hypot(u, W_t)
+    Zt, Xt = -half * (cl * u + cd * W_t), half * (cl * W_t - cd * u)  # noqa: N806
+    V = math.hypot(u, w)  # noqa: N806
+    Dx, Dz = -0.5 * p["rho"] * p["CDA_body"] * V * u, -0.5 * p["rho"] * p["CDA_body"] * V * w  # noqa: N806
+    M0 = 0.5 * p["rho"] * V**2 * 2 * p["semi_span"] * p["chord"] ** 2 * p["Cm0_wing"]  # noqa: N806
+    X, Z, M = X + Xt + Dx, Z + Zt + Dz, M + p["l_tail"] * Zt + M0  # noqa: N806
+    mt = p["m_total"]
+    assert rhs[idx["body.Mu.p"]] == pytest.approx(
+        X - mt * q * w - mt * p["g"] * math.sin(th), rel=1e-9
+    )
+    assert rhs[idx["body.Jq.p"]] == pytest.approx(M, rel=1e-9)
+    assert out["nz"] == pytest.approx((-Z * u + X * w) / V / (mt * p["g"]), rel=1e-9)
+    assert out["D"] == pytest.approx((-X * u - Z * w) / V, rel=1e-9)

@@ -56,7 +56,29 @@ def test_the_tail_meets_the_gust_later_in_a_sweep_too() -> None:
     assert np.ptp(nz[t > 0.12]) > 1e-3
 
 
-@pytest.mark.parametrize("key", ["delta_e"])
-def test_an_input_given_in_a_uav_sweep_is_used(key) -> None:
-    spec = parse_spec(SPEC | {"inputs": {key: 0.0}})
-    assert dict(spec.recipe.inputs)[key] == 0.0
+def test_a_pattern_does_not_reach_what_the_trim_solves_for() -> None:
+    # "*" = 0 sets the gusts and the feathers' commands, not delta_e: the quiet
+    # flight stays trimmed; delta_e named sets it
+    quiet = {"wing.gust": "step:amp={seed}", "*": 0, "seeds": {"count": 1, "start": 0}}
+    spec = parse_spec(SPEC | {"inputs": quiet})
+    assert dict(spec.recipe.inputs)["delta_e"] == TRIM
+    assert dict(spec.recipe.inputs)["tail.gust"] == 0
+    tr = trim(uav(n_feathers=2, n_strips=4).build())
+    row = run_case(spec.recipe, spec.cases[0])
+    np.testing.assert_allclose(row["nz:history"], tr.outputs["nz"], rtol=1e-7)
+    named = parse_spec(SPEC | {"inputs": {"delta_e": 0.0, "*": 0}})
+    assert dict(named.recipe.inputs)["delta_e"] == 0.0
+
+
+def test_trim_is_refused_for_a_model_without_one() -> None:
+    from gustwing.errors import InputError
+
+    spec = {
+        "model": "wing",
+        "t_end": 1.0,
+        "dt": 0.1,
+        "inputs": {"gust": TRIM},
+        "outputs": {"names": ["z"]},
+    }
+    with pytest.raises(InputError, match="no trim"):
+        parse_spec(spec)

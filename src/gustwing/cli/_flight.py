@@ -3,19 +3,23 @@
 from __future__ import annotations
 
 import math
-import sys
 
 from ..errors import InputError
 
 __all__ = ["cmd_trim", "cmd_modes", "trim_of", "start_from_trim"]
 
 
-def trim_of(args, model):
-    """The trim of a trimmed built-in (``uav``), or None for any other model."""
+def _trimmed(args, model) -> bool:
+    """Whether the model is a trimmed built-in (``uav``), not a file of the same name."""
     from ..models import BUILTINS
 
     b = BUILTINS.get(getattr(args, "model", ""))
-    if b is None or not b.trimmed or model.name != b.name:
+    return b is not None and b.trimmed and model.name == b.name
+
+
+def trim_of(args, model):
+    """The trim of a trimmed built-in (``uav``), or None for any other model."""
+    if not _trimmed(args, model):
         return None
     from ..flight import trim
 
@@ -23,30 +27,37 @@ def trim_of(args, model):
 
 
 def start_from_trim(args, model, given_x0: dict, given_inputs: set[str]):
-    """``(x0, held)``: the trim state under the given ``--x0`` values, and the trim
-    value of every input not given; one line on stderr says so."""
+    """``(x0, held, note)``: the trim state under the given ``--x0`` values, the trim
+    value of every input not given, and the line that says so (for stderr; empty
+    for a model without a trim)."""
+    if not _trimmed(args, model):
+        return given_x0 or None, {}, ""
+    unknown = sorted(set(given_x0) - set(model.states))
+    if unknown:  # before the trim: a mistake costs no solve
+        raise InputError(
+            f"--x0 '{unknown[0]}': not a state of {model.name}; its states are: "
+            + ", ".join(model.states[:12])
+            + (" ..." if len(model.states) > 12 else "")
+        )
     tr = trim_of(args, model)
-    if tr is None:
-        return given_x0 or None, {}
     x0 = dict(tr.state)
     x0.update(given_x0)
     held = {k: v for k, v in tr.inputs.items() if k not in given_inputs}
     nonzero = ", ".join(f"{k} = {v:.6g}" for k, v in held.items() if v != 0.0)
-    print(
-        f"{model.name}: starting from the trim at V = {tr.V:.4g} m/s (alpha "
+    note = (
+        f"{model.name}: started from the trim at V = {tr.V:.4g} m/s (alpha "
         f"{math.degrees(tr.alpha):.3f} deg, gamma {math.degrees(tr.gamma):.3f} deg); "
-        f"{len(held)} inputs not given are held at their trim values"
-        + (f" ({nonzero}, the others 0)" if nonzero else " (0)"),
-        file=sys.stderr,
+        f"{len(held)} inputs not given were held at their trim values"
+        + (f" ({nonzero}, the others 0)" if nonzero else " (0)")
     )
-    return x0, held
+    return x0, held, note
 
 
 def _trimmed_model(args):
     from ._main import _load
 
     model = _load(args)
-    if trim_of(args, model) is None and "V_flight" not in model.parameters:
+    if not _trimmed(args, model):
         raise InputError(
             f"'{args.model}': trim applies to the flying UAV ('uav'), not to this model"
         )

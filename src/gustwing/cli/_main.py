@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -49,7 +50,6 @@ def _graph(args):
     if name in BUILTINS and not Path(name).exists():
         return builtin(name, load_parameters(files, sets), **opts)
     given = [f"--{k.replace('n_', '').replace('_', '-')}" for k, v in opts.items() if v is not None]
-    given = [{"--strips": "--strips"}.get(g, g) for g in given]
     if given:
         raise InputError(
             f"{given[0]} applies to built-in models only ({', '.join(BUILTINS)}); "
@@ -171,12 +171,17 @@ def cmd_simulate(args) -> int:
         inputs = spatial_gust_inputs(model, args.gust, v)
     given = expand_inputs(_pairs(args.input, "--input"), model.inputs + tuple(model.fixed_inputs))
     inputs.update({name: parse_signal(spec, name=name) for name, spec in given.items()})
+    tols = {k: v for k, v in (("rtol", args.rtol), ("atol", args.atol)) if v is not None}
+    for k, v in tols.items():  # before a trim, so that a mistake costs nothing
+        if not (math.isfinite(v) and v > 0):
+            raise InputError(f"--{k}: expected a positive tolerance, found {v:g}")
     from ._flight import start_from_trim
 
-    x0, held = start_from_trim(args, model, _floats(args.x0, "--x0"), set(inputs))
+    x0, held, note = start_from_trim(args, model, _floats(args.x0, "--x0"), set(inputs))
     inputs.update(held)
-    tols = {k: v for k, v in (("rtol", args.rtol), ("atol", args.atol)) if v is not None}
     res = simulate(model, inputs, t_end=args.t_end, dt=args.dt, x0=x0, method=args.method, **tols)
+    if note:  # said once it worked: a mistake below stays one error line
+        print(note, file=sys.stderr)
     res.to_csv(args.out)
     print(
         f"wrote {args.out}: {len(res.t)} samples of {len(res.outputs)} outputs and "

@@ -35,7 +35,9 @@ __all__ = ["add_body", "U", "W", "Q"]
 U, W, Q = "body.u.f", "body.w.f", "body.q.f"
 
 
-def add_body(bg: BondGraph, *, mass: str, heave_mass: str, inertia: str, dof: str) -> None:
+def add_body(
+    bg: BondGraph, *, mass: str, heave_mass: str, inertia: str, dof: str, weight: str | None = None
+) -> None:
     """Add the rigid body (surge, heave, pitch, pitch angle, position).
 
     Parameters
@@ -47,6 +49,9 @@ def add_body(bg: BondGraph, *, mass: str, heave_mass: str, inertia: str, dof: st
         Expressions of the total mass [kg], the heave junction's mass [kg] and
         the pitch inertia [kg m^2].
     dof : {"full", "plunge"}
+    weight : str, optional
+        Expression of the mass whose weight acts at the CG [kg] (default: ``mass``;
+        less where a part's weight acts where it sits).
     """
     for j, what in (
         ("u", "surge velocity u (body x, forward) [m/s]"),
@@ -89,7 +94,7 @@ def add_body(bg: BondGraph, *, mass: str, heave_mass: str, inertia: str, dof: st
         raise ValueError(f"uav: dof must be 'full' or 'plunge', found {dof!r}")
     bg.add("body.ze", "0", description="earth vertical velocity from u and w")
     bg.add("body.zd", "1", description="earth vertical velocity dz/dt (down)")
-    bg.add("body.weight", "Se", value=f"({mass})*g", description="weight of the whole aircraft")
+    bg.add("body.weight", "Se", value=f"({weight or mass})*g", description="weight at the CG")
     bg.add("body.z", "C", law="0*q", description="earth z position (down) [m]")
     bg.add("body.xe", "0", description="earth horizontal velocity from u and w")
     bg.add("body.xd", "1", description="earth horizontal velocity dx/dt")

@@ -39,6 +39,7 @@ import numpy as np
 
 from ..aero import KUSSNER, WAGNER, add_lag_states
 from ..bondgraph import BondGraph
+from ..errors import ModelError
 from ..models import (
     ParameterSet,
     balanced_sum,
@@ -82,6 +83,12 @@ UAV_PARAMETERS = (
     "a_lift",
     "chord",
     "alpha_stall",
+    "theta_open",
+    "m_skeleton",
+    "m_flap",
+    "m_stack",
+    "patch_span",
+    "patch_chord",
 )
 
 #: Outputs of the uav: name -> (unit, meaning). Feathers add theirs (prefixed).
@@ -96,7 +103,7 @@ UAV_OUTPUTS = {
     "w": ("m/s", "heave velocity (down)"),
     "h": ("m", "altitude change (up)"),
     "x": ("m", "distance flown"),
-    "M_root_left": ("N m", "root bending moment of the left wing (the drive's holding torque)"),
+    "M_root_left": ("N m", "root bending moment of the left wing: the drive's torque"),
     "M_root_right": ("N m", "root bending moment of the right wing"),
     "tip_left": ("m", "tip deflection of the left wing (up, relative to the body)"),
     "tip_right": ("m", "tip deflection of the right wing"),
@@ -130,6 +137,49 @@ def uav_counts(
     inputs = 3 + (dof == "plunge") + 2 * 4 * feathers
     outputs = len(UAV_OUTPUTS) + 2 * 6 * feathers
     return states, inputs, outputs
+
+
+#: Parameters that must be > 0 (divisors, masses, lengths, slopes) and >= 0.
+_POSITIVE = (
+    "m_airframe",
+    "semi_span",
+    "body_length",
+    "m_wing",
+    "EI_wing",
+    "k_hinge",
+    "Iyy_airframe",
+    "S_tail",
+    "AR_tail",
+    "l_tail",
+    "e_oswald",
+    "g",
+    "V_flight",
+    "a_lift",
+    "chord",
+    "alpha_stall",
+    "theta_open",
+    "m_skeleton",
+    "m_flap",
+    "m_stack",
+    "patch_span",
+    "patch_chord",
+)
+# rho = 0: the air off (the energy tests); the trim refuses it
+_NON_NEGATIVE = ("rho", "zeta_wing", "c_hinge", "CD0_wing", "CD0_tail", "CDA_body", "patch_x0")
+
+
+def _check(ps: ParameterSet) -> None:
+    """Every parameter the uav divides by or needs positive, named if it is not."""
+    for names, ok, what in (
+        (_POSITIVE, lambda v: v > 0, "> 0"),
+        (_NON_NEGATIVE, lambda v: v >= 0, ">= 0"),
+    ):
+        for name in names:
+            if not ok(ps[name]):
+                unit = ps.get(name).unit
+                raise ModelError(
+                    f"uav: parameter '{name}' must be {what} {unit}, found {ps[name]:g}"
+                )
 
 
 def _derived(bg: BondGraph, ps: ParameterSet, n_strips: int, m_gms: float) -> None:
@@ -185,7 +235,8 @@ def _strip_forces(
         alpha = f"(i_wing + atan2({W_k}, {U}))"
     elif aero == "unsteady":
         wag = add_lag_states(bg, f"{s}_W", WAGNER, f"atan2({vk}, {U})")
-        kus = add_lag_states(bg, f"{s}_K", KUSSNER, f"atan2({gw}, {U})")
+        # the gust's share of the angle, so that the settled lift is the quasi-steady one
+        kus = add_lag_states(bg, f"{s}_K", KUSSNER, f"atan2({W_k}, {U}) - atan2({vk}, {U})")
         alpha = f"(i_wing + {wag} + {kus})"
     else:
         raise ValueError(f"uav: aero must be 'quasi-steady' or 'unsteady', found {aero!r}")
@@ -203,6 +254,11 @@ def _strip_forces(
     return f"{s}_Z.e", f"{s}_X.e", f"0.5*rho*S_strip*{V2}*{cl}"
 
 
+def _patch_strip(ps: ParameterSet, dy: float, n_strips: int) -> int:
+    """The strip (1-based) that holds the middle of the GMS patch."""
+    return int(np.clip((ps["patch_x0"] + ps["patch_span"] / 2) // dy, 0, n_strips - 1)) + 1
+
+
 def _add_feathers(
     bg: BondGraph,
     P: str,
@@ -212,8 +268,7 @@ def _add_feathers(
     dy: float,  # noqa: N803
 ) -> dict[int, list[str]]:
     """The GMS of one wing on the strip at its patch; feathers by strip."""
-    patch_mid = ps["patch_x0"] + ps["patch_span"] / 2
-    k_patch = int(np.clip(patch_mid // dy, 0, len(strips) - 1)) + 1
+    k_patch = _patch_strip(ps, dy, len(strips))
     g = f"{P}.gms"
     bg.add(f"{g}.skeleton", "1", description="velocity of the GMS skeleton (up)")
     bg.add(f"{g}.I32", "I", value="m_skeleton", description="skeletal structure (Table 2: I32)")
@@ -293,9 +348,10 @@ def uav(
     if isinstance(n_modes, bool) or not isinstance(n_modes, int) or n_modes < 0:
         raise ValueError(f"uav: n_modes must be a non-negative integer, found {n_modes!r}")
     ps = params or default_parameters()
+    _check(ps)
     bg = BondGraph("uav")
     ps.declare(bg, UAV_PARAMETERS)
-    ps.declare(bg, ["m_skeleton", "m_flap", "m_stack", "patch_span", "patch_chord", "gms_ratio"])
+    ps.declare(bg, ["patch_x0", "gms_ratio"])
     m_gms = ps["m_skeleton"] + n_feathers * (ps["m_flap"] + ps["m_stack"])
     _derived(bg, ps, n_strips, m_gms)
     l = ps["semi_span"]  # noqa: E741
@@ -324,7 +380,9 @@ def uav(
         source="derived",
         description="pitch inertia of the airframe (the GMS adds its own through the strips)",
     )
-    add_body(bg, mass="m_total", heave_mass="m_heave", inertia="Iyy", dof=dof)
+    # the GMS's weight acts on its strip (below), the rest at the CG
+    weight = "m_total - 2*m_gms"
+    add_body(bg, mass="m_total", heave_mass="m_heave", inertia="Iyy", dof=dof, weight=weight)
     pitch = dof == "full"
     dy = l / n_strips
     strips = (np.arange(n_strips) + 0.5) * dy
@@ -337,7 +395,6 @@ def uav(
         description="wing quarter chord aft of the nose (x_cg - x_wing): where it meets a gust",
     )
     if gms:
-        ps.declare(bg, ["theta_open"])
         bg.parameter(
             "c_feather",
             flap_factor(ps, "quasi-steady", n_feathers),
@@ -350,14 +407,31 @@ def uav(
         P = f"wing_{side}"  # noqa: N806
         add_wing_structure(bg, P, modes, strips, pitch=pitch)
         by_strip: dict[int, list[str]] = {}
+        k_patch = _patch_strip(ps, dy, n_strips)
         if gms:
             by_strip = _add_feathers(bg, P, ps, n_feathers, strips, dy)
         else:
-            k_patch = int(np.clip((ps["patch_x0"] + ps["patch_span"] / 2) // dy, 0, n_strips - 1))
             bg.add(
                 f"{P}.gms_mass", "I", value="m_gms", description="latched GMS, a mass on its strip"
             )
-            bg.connect(f"{P}.s{k_patch + 1}", f"{P}.gms_mass")
+            bg.connect(f"{P}.s{k_patch}", f"{P}.gms_mass")
+        # its weight, along the strip's normal (down) and the body's x axis
+        theta = "body.theta.q" if dof == "full" else "theta_hold"
+        bg.add(
+            f"{P}.gms_weight",
+            "MSe",
+            expr=f"m_gms*g*cos({theta})*cos(phi_glide)",
+            description="weight of the GMS on its strip, normal component",
+        )
+        bg.connect(f"{P}.gms_weight", f"{P}.s{k_patch}")
+        if dof == "full":
+            bg.add(
+                f"{P}.gms_weight_x",
+                "MSe",
+                expr=f"-m_gms*g*sin({theta})",
+                description="weight of the GMS, along the body x axis",
+            )
+            bg.connect(f"{P}.gms_weight_x", "body.u")
         for k in range(1, n_strips + 1):
             relief = ""
             for f in by_strip.get(k, []):
@@ -375,8 +449,9 @@ def uav(
             lifts.append(lift)
         feathers = [f for fs in by_strip.values() for f in fs]
         if feathers:  # the feathers' own gust force, carried up through the skeleton
-            zs.append("-" + balanced_sum([f"{f}.F_aero" for f in feathers]))
-        bg.output(f"M_root_{side}", f"{P}.hinge.K*{P}.K_hinge.q*semi_span")
+            sum_f = balanced_sum([f"{f}.F_aero" for f in feathers])
+            zs.append(f"-cos(phi_glide)*gms_ratio*{sum_f}")
+        bg.output(f"M_root_{side}", f"({P}.hinge.K*{P}.K_hinge.q + {P}.D_hinge.e)*semi_span")
         bg.output(f"tip_{side}", balanced_sum([f"{P}.K_{n}.q" for n in modes.names]))
     _add_tail(bg, pitch=pitch, zs=zs, xs=xs)
     _add_body_loads(bg, pitch=pitch, zs=zs, xs=xs)
@@ -453,6 +528,7 @@ def _add_body_loads(bg: BondGraph, *, pitch: bool, zs: list[str], xs: list[str])
 
 
 def _outputs(bg: BondGraph, zs: list[str], xs: list[str], lifts: list[str]) -> None:
+    # zs and xs hold the aerodynamic forces only (the GMS's weight is not in them)
     Z, X = balanced_sum(zs), balanced_sum(xs)  # noqa: N806
     V = f"sqrt({U}**2 + {W}**2)"  # noqa: N806
     bg.output("nz", f"((-({Z}))*{U} + ({X})*{W})/({V}*m_total*g)")

@@ -25,6 +25,7 @@ class Builtin:
     options: tuple[str, ...]  # factory keywords it accepts: n_feathers, n_modes, modal
     trimmed: bool = False  # simulations start from its trim (gustwing.flight.trim)
     counts: Callable[[], tuple[int, int, int]] | None = None  # (states, inputs, outputs)
+    trim_inputs: tuple[str, ...] = ()  # inputs the trim solves for: set only by name
 
 
 def _uav(ps, **options):
@@ -90,6 +91,7 @@ BUILTINS: dict[str, Builtin] = {
             ("n_strips", "n_feathers", "n_modes", "aero", "stall", "gms", "rigid", "dof"),
             trimmed=True,
             counts=_uav_counts,
+            trim_inputs=("delta_e", "theta_hold"),
         ),
     )
 }

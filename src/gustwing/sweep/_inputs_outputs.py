@@ -28,11 +28,12 @@ def _key_of(data: Mapping, name: str) -> str:
 TRIM = "trim"
 
 
-def _inputs(data: Mapping, names: tuple[str, ...], trimmed: bool = False):
+def _inputs(data: Mapping, names: tuple[str, ...], trimmed: bool = False, trim_inputs: tuple = ()):
     """Each model input's spec (exact names first, then patterns in file order), and the seeds.
 
     ``trimmed``: the model starts from its trim (the ``uav``), and an input given no
-    spec is held at its trim value (the spec :data:`TRIM`).
+    spec is held at its trim value (the spec :data:`TRIM`); a pattern does not reach
+    ``trim_inputs`` (what the trim solves for, ``delta_e``: only its own name sets it).
     """
     table = _table(data, "inputs")
     seeds = None
@@ -46,6 +47,8 @@ def _inputs(data: Mapping, names: tuple[str, ...], trimmed: bool = False):
                 raise _fail(key, f"the only placeholder a spec may hold is {{seed}}, found {v!r}")
         elif not _number(v):
             raise _fail(key, f"expected a signal spec string or a number, found {_what(v)}")
+        if v == TRIM and not trimmed:
+            raise _fail(key, "'trim' holds an input at its trim value; this model has no trim")
         pattern = any(c in k for c in "*?[")
         if not pattern and k not in names:
             raise _fail(
@@ -65,6 +68,8 @@ def _inputs(data: Mapping, names: tuple[str, ...], trimmed: bool = False):
             out.append((n, table[n]))
             continue
         for k, v in table.items():
+            if n in trim_inputs:
+                break  # held at the trim unless named
             if fnmatch.fnmatchcase(n, k):
                 out.append((n, v))
                 break

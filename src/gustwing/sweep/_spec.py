@@ -223,7 +223,8 @@ def _parse(data, source, base_dir, extra_files, set_values, option_overrides) ->
         key = "options" if opts and any(k in str(err) for k in opts) else "model"
         raise _fail(key, f"'{model}' does not build: {err}") from None
 
-    inputs, seeds = _inputs(data, tuple(built.inputs), trimmed=BUILTINS[model].trimmed)
+    b = BUILTINS[model]
+    inputs, seeds = _inputs(data, tuple(built.inputs), b.trimmed, b.trim_inputs)
     outs = _outputs(data, tuple(built.output_names))
 
     t_end = _positive(data, "t_end")
