@@ -52,6 +52,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_batch.py
 	@echo "== start-up of the commands (issue 10) =="
 	$(BIN)/python benchmarks/bench_startup.py
+	@echo "== the flying UAV: build, trim, 10 s of turbulence, a Monte Carlo (issue 11) =="
+	$(BIN)/python benchmarks/bench_flight.py
 
 clean:
 	rm -rf $(VENV) results build dist *.egg-info src/*.egg-info .pytest_cache .ruff_cache .hypothesis

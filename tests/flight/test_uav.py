@@ -269,3 +269,14 @@ def test_the_aerodynamic_forces_match_a_hand_computation() -> None:
     assert rhs[idx["body.Jq.p"]] == pytest.approx(M, rel=1e-9)
     assert out["nz"] == pytest.approx((-Z * u + X * w) / V / (mt * p["g"]), rel=1e-9)
     assert out["D"] == pytest.approx((-X * u - Z * w) / V, rel=1e-9)
+
+
+def test_docs_flight_lists_every_parameter_with_its_value() -> None:
+    from pathlib import Path
+
+    from gustwing.flight import UAV_PARAMETERS
+
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "flight.md").read_text()
+    ps = load_parameters()
+    for name in UAV_PARAMETERS:
+        assert f"| `{name}` | {ps[name]:.6g} | {ps.get(name).unit} | {ps.get(name).source} |" in doc
