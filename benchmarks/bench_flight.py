@@ -39,17 +39,19 @@ def cold() -> None:
     _sim_compiled.clear_integrators()
 
 
-def fly(model, tr, t_end: float, **tol):
+def gusts(model, tr) -> dict:
+    """The Dryden record on every gust input of ``model``, delayed to where it sits."""
     g = parse_gust(DRYDEN.format(seed=1))
-    inputs = dict(tr.inputs)
-    for n, tau in penetration_delays(model.inputs, model.parameters, tr.V).items():
-        inputs[n] = delayed(g, tau)
-    if not hasattr(model, "compiled"):  # the state space: deviations from the trim
-        inputs = {
-            n: (inputs[n] if n in inputs and n.endswith("gust") else 0.0) for n in model.inputs
-        }
-        return simulate(model, inputs, t_end=t_end, dt=0.01, **tol)
-    return simulate(model, inputs, t_end=t_end, dt=0.01, x0=dict(tr.state), **tol)
+    taus = penetration_delays(model.inputs, model.parameters, tr.V)
+    return {n: delayed(g, tau) for n, tau in taus.items()}
+
+
+def fly(system, tr, t_end: float, gust: dict, **tol):
+    if not hasattr(system, "compiled"):  # the state space: deviations from the trim
+        inputs = {n: gust.get(n, 0.0) for n in system.inputs}
+        return simulate(system, inputs, t_end=t_end, dt=0.01, **tol)
+    inputs = dict(tr.inputs) | gust
+    return simulate(system, inputs, t_end=t_end, dt=0.01, x0=dict(tr.state), **tol)
 
 
 def main() -> None:
@@ -67,7 +69,7 @@ def main() -> None:
     t2 = time.perf_counter()
     tr = trim(model)
     t3 = time.perf_counter()
-    print(f"   build {t1 - t0:.2f} s, compile {t2 - t1:.2f} s, trim {t3 - t2:.2f} s")
+    print(f"   build {t1 - t0:.2f} s, compile {t2 - t1:.2f} s, trim {t3 - t2:.2f} s", flush=True)
 
     print(f"2. {t_end:g} s through moderate Dryden turbulence, 0.01 s grid")
     rows = []
@@ -77,19 +79,21 @@ def main() -> None:
         ("rtol 1e-5", {"rtol": 1e-5, "atol": 1e-7}),
     ):
         t0 = time.perf_counter()
-        fly(model, tr, t_end, **tol)
+        fly(model, tr, t_end, gusts(model, tr), **tol)
         rows.append((f"uav, GMS active, {label}", time.perf_counter() - t0))
+        print(f"   {rows[-1][0]:<48} {rows[-1][1]:8.2f} s", flush=True)
     off = builtin("uav", gms=False).build()
     tr_off = trim(off)
-    fly(off, tr_off, 0.1)  # the integrator built once
+    fly(off, tr_off, 0.1, gusts(off, tr_off))  # the integrator built once
     t0 = time.perf_counter()
-    fly(off, tr_off, t_end)
+    fly(off, tr_off, t_end, gusts(off, tr_off))
     rows.append(("uav, GMS latched (99 states), rtol 1e-8", time.perf_counter() - t0))
     ss = model.linearize(dict(tr.state), dict(tr.inputs))
     t0 = time.perf_counter()
-    fly(ss, tr, t_end)
+    fly(ss, tr, t_end, gusts(model, tr))
     rows.append(("its linearisation at the trim, exact LTI path", time.perf_counter() - t0))
     base = rows[0][1]
+    print("   all, as ratios to the first:")
     for label, t in rows:
         print(f"   {label:<48} {t:8.2f} s  ({t / t_end:.2f} s per simulated s, x{base / t:.1f})")
     best = min(r[1] for r in rows[:3])
