@@ -109,3 +109,13 @@ def test_analyze_uav_at_its_trim(capsys) -> None:
     poles = np.array([complex(*p) if isinstance(p, list) else p for p in rep["poles"]])
     # the linearisation at the trim is stable but for the neutral position states
     assert np.sum(np.abs(poles) < 1e-9) == 2 and np.max(poles.real) < 1e-9
+
+
+def test_a_uav_exported_to_a_model_file_trims_as_the_built_in(tmp_path, capsys) -> None:
+    path = tmp_path / "uav.toml"
+    assert main(["export", "uav", *SMALL, "--out", str(path)]) == 0
+    assert main(["trim", "uav", "--json", *SMALL]) == 0
+    built = json.loads(capsys.readouterr().out.splitlines()[-1])
+    assert main(["trim", str(path), "--json"]) == 0
+    from_file = json.loads(capsys.readouterr().out)
+    assert from_file["gamma"] == pytest.approx(built["gamma"], rel=1e-9)

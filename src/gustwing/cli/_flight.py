@@ -10,11 +10,15 @@ __all__ = ["cmd_trim", "cmd_modes", "trim_of", "start_from_trim"]
 
 
 def _trimmed(args, model) -> bool:
-    """Whether the model is a trimmed built-in (``uav``), not a file of the same name."""
+    """Whether the model starts from a trim: the built-in ``uav``, or a model file
+    exported from it (``gustwing export uav``: the same parameters and inputs)."""
     from ..models import BUILTINS
 
     b = BUILTINS.get(getattr(args, "model", ""))
-    return b is not None and b.trimmed and model.name == b.name
+    if b is not None and b.trimmed and model.name == b.name:
+        return True
+    needs = ("m_total", "a_wing", "CL_max", "V_flight")
+    return all(n in model.parameters for n in needs) and "delta_e" in model.inputs
 
 
 def trim_of(args, model):
