@@ -49,11 +49,14 @@ def test_a_sharp_edged_gust_in_plunge_is_the_quasi_steady_jump_and_decay() -> No
     a0 = p["a_wing"] + p["a_tail"] * p["S_tail"] / S
     t, dn = _gust_response(m, tr, Step(U), 0.6)
     jump = p["rho"] * tr.V * a0 * U / (2 * W / S)
-    # 3 %: the exact resolution of the forces at the 5 deg trim (order alpha CL / a)
+    # 3 %: the exact resolution of the forces at the 5 deg trim (order alpha CL / a;
+    # 1.7 % measured)
     assert dn[1] == pytest.approx(jump, rel=0.03)
     tau = 2 * p["m_total"] / (p["rho"] * tr.V * S * tr.CL_alpha)
     t_e = t[np.argmax(dn < dn[1] / math.e)]
-    assert t_e == pytest.approx(tau, rel=0.03)
+    # 1 %: the decay uses the settled slope CL_alpha itself (0.5 % measured, of
+    # which the 1 ms grid is 0.9 % at most)
+    assert t_e == pytest.approx(tau, rel=0.01)
 
 
 def test_a_one_minus_cosine_gust_in_plunge_meets_pratt_walker() -> None:
@@ -82,7 +85,7 @@ def test_lanchester_s_phugoid_where_its_assumptions_hold() -> None:
     sets |= {"m_skeleton": 1e-15, "m_flap": 1e-15, "m_stack": 1e-15, "m_airframe": 1.478}
     m = uav(load_parameters([], sets), gms=False, rigid=True, aero="quasi-steady").build()
     ph = modes(m)["phugoid"]
-    # 3 %: what is left of pitch damping and the body-axis coupling
+    # 3 %: what is left of pitch damping and the body-axis coupling (0.9 % measured)
     assert ph.omega_n == pytest.approx(math.sqrt(2) * 9.80665 / 8.0, rel=0.03)
     assert abs(ph.zeta) < 0.1
 

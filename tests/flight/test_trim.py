@@ -101,7 +101,7 @@ def test_a_parameter_the_uav_cannot_fly_with_is_named_when_it_is_built() -> None
         uav(load_parameters([], {"V_flight": 0.0}))
 
 
-@pytest.mark.parametrize(("gms", "tol"), [(False, 1e-3), (True, 1e-2)])
+@pytest.mark.parametrize(("gms", "tol"), [(False, 1e-3), (True, 5e-3)])
 def test_small_gusts_meet_the_linearisation(gms, tol) -> None:
     # the nonlinear model and its tangent at the trim, through a 1 mm/s gust with its
     # penetration delays: they differ by second-order terms, of order U/V = 1.2e-4 of
@@ -109,7 +109,7 @@ def test_small_gusts_meet_the_linearisation(gms, tol) -> None:
     # (the solver's error, 1e-10 of the trim's states, is 1e-4 of it). With the GMS,
     # the relief's clip max(theta, 0) has its kink at the closed feather, the trim:
     # its tangent is one-sided there, and the
-    # relief (a few % of the response) is off by its asymmetric part: 1e-2
+    # relief is off by its asymmetric part: 2.5e-3 measured, so 5e-3 (3.2e-4 without)
     from gustwing.gusts import penetration_delays
 
     m = uav(gms=gms, **SMALL).build()

@@ -19,9 +19,9 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..errors import CausalityError, ModelError
+from ..errors import ModelError
 from ._expr import CONSTANTS, Expr, _dotted
-from ._nonlinear import component_order, is_loop
+from ._nonlinear import component_order, is_loop, refuse_nonlinear_loop
 from ._structure import Coef, Definition, NLTerm, Structure
 
 __all__ = [
@@ -129,13 +129,7 @@ class _Encoder:
             if not is_loop(g, st):
                 order.append(("s", g[0]))
                 continue
-            if any(st.defs[i].nl for i in g):
-                names = ", ".join(f"'{x}'" for x in dict.fromkeys(st.defs[i].by for i in g))
-                raise CausalityError(
-                    f"algebraic loop through {names} contains a nonlinear element: a nonlinear "
-                    "model must be free of such loops (make the loop linear, or add a small "
-                    "storage element to break it)"
-                )
+            refuse_nonlinear_loop(g, st)
             order.append(("L", tuple(g)))
         body = (
             _VERSION,

@@ -23,6 +23,8 @@ __all__ = [
     "linearize_structure",
     "component_order",
     "is_loop",
+    "rates_enter_linearly",
+    "refuse_nonlinear_loop",
 ]
 
 
@@ -84,6 +86,18 @@ def component_order(st: Structure, symbolic: bool = False) -> list[list[int]]:
     return order
 
 
+def refuse_nonlinear_loop(group: list[int], st: Structure) -> None:
+    """Raise the CausalityError of an algebraic loop ``group`` through a nonlinear element
+    (it would need an iterative solve at every step); a linear loop passes."""
+    if any(st.defs[i].nl for i in group):
+        names = ", ".join(f"'{x}'" for x in dict.fromkeys(st.defs[i].by for i in group))
+        raise CausalityError(
+            f"algebraic loop through {names} contains a nonlinear element: a nonlinear "
+            "model must be free of such loops (make the loop linear, or add a small storage "
+            "element to break it)"
+        )
+
+
 def is_loop(group: list[int], st: Structure, symbolic: bool = False) -> bool:
     """True if ``group`` (from :func:`component_order`) is an algebraic loop."""
     return len(group) > 1 or group[0] in _deps(st.defs[group[0]], symbolic)
@@ -132,13 +146,7 @@ def _ordered_code(st: Structure) -> tuple[list[str], dict[str, np.ndarray]]:
         if not is_loop(g, st):
             lines.append(f"    z{g[0]} = {_def_code(st.defs[g[0]], st.params)}")
             continue
-        if any(st.defs[i].nl for i in g):
-            names = ", ".join(f"'{x}'" for x in dict.fromkeys(st.defs[i].by for i in g))
-            raise CausalityError(
-                f"algebraic loop through {names} contains a nonlinear element: a nonlinear "
-                "model must be free of such loops (make the loop linear, or add a small storage "
-                "element to break it)"
-            )
+        refuse_nonlinear_loop(g, st)
         pos = {i: k for k, i in enumerate(g)}
         T = np.zeros((len(g), len(g)))
         ext = []

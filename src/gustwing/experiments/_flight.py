@@ -5,8 +5,9 @@ The ``uav`` at its trim (8 m/s) flies through
 * 1-cosine gusts of the certification shape (CS-VLA/CS-23 use a gust 25 mean
   chords long, ``H = 12.5 c``; here also 2 and 4 times that), of 1 m/s: the
   rules' 15.24 m/s at cruise is twice this aircraft's airspeed (a 62 deg gust
-  angle), so the amplitude is the one the air has at this scale, the standard
-  deviation of moderate low-altitude turbulence (about 1 m/s);
+  angle), so the amplitude is one the air has at this scale: two thirds of the
+  standard deviation of moderate turbulence at 50 m (1.54 m/s, the Dryden
+  record's), a gust this aircraft meets every few seconds;
 * moderate Dryden and von Kármán turbulence (the existing records, 50 m);
 * a Monte Carlo of turbulent flights through :func:`gustwing.sweep.run_sweep`:
   the probability that a flight's load factor exceeds a level.
@@ -118,9 +119,9 @@ class FlightStudy:
         lines += [
             "",
             "1-cosine gusts of 1 m/s: the certification rules' 15.24 m/s (CS-VLA, CS-23 at "
-            "cruise) is twice this aircraft's airspeed, a 62 deg gust angle; 1 m/s is the "
-            "standard deviation of moderate turbulence at this height. H = 12.5 c is the "
-            "rules' gust (25 mean chords long).",
+            "cruise) is twice this aircraft's airspeed, a 62 deg gust angle; 1 m/s is two "
+            "thirds of the standard deviation of moderate turbulence at 50 m (1.54 m/s). "
+            "H = 12.5 c is the rules' gust (25 mean chords long).",
             "",
             self._stall_text(),
             "",
@@ -332,7 +333,6 @@ def flight_study(
             )
     step(f"flight: Monte Carlo of {flights} turbulent flights per case (gustwing sweep)")
     exceed = _monte_carlo(ps, folder, flights, workers)
-    p = {k: v.value for k, v in models[True].parameters.items()}
     summary = {
         "V": tr.V,
         "alpha": tr.alpha,
@@ -341,6 +341,6 @@ def flight_study(
         "L_over_D": tr.L_over_D,
         "W_over_S": tr.W_over_S,
         "nz": tr.outputs["nz"],
-        "m_total": p["m_total"],
+        "m_total": models[True].parameters["m_total"].value,
     }
     return FlightStudy(summary, tuple(cases), onset, tuple(scan), exceed, flights)

@@ -37,7 +37,7 @@ U, W, Q = "body.u.f", "body.w.f", "body.q.f"
 
 def add_body(
     bg: BondGraph, *, mass: str, heave_mass: str, inertia: str, dof: str, weight: str | None = None
-) -> None:
+) -> str:
     """Add the rigid body (surge, heave, pitch, pitch angle, position).
 
     Parameters
@@ -52,6 +52,11 @@ def add_body(
     weight : str, optional
         Expression of the mass whose weight acts at the CG [kg] (default: ``mass``;
         less where a part's weight acts where it sits).
+
+    Returns
+    -------
+    str
+        The pitch angle as expressions read it (the state, or the held input).
     """
     for j, what in (
         ("u", "surge velocity u (body x, forward) [m/s]"),
@@ -81,7 +86,7 @@ def add_body(
             ("body.gyro", "body.w"),
         ):
             bg.connect(t, h)
-        sin, cos = "sin(body.theta.q)", "cos(body.theta.q)"
+        theta = "body.theta.q"
     elif dof == "plunge":
         bg.add("body.Vu", "Sf", value="V_flight", description="surge held at the flight speed")
         bg.add("body.Vq", "Sf", value=0.0, description="pitch held")
@@ -89,9 +94,10 @@ def add_body(
         bg.connect("body.Vq", "body.q")
         # the held pitch angle is an input: the trim sets it for level flight
         bg.input("theta_hold")
-        sin, cos = "sin(theta_hold)", "cos(theta_hold)"
+        theta = "theta_hold"
     else:
         raise ValueError(f"uav: dof must be 'full' or 'plunge', found {dof!r}")
+    sin, cos = f"sin({theta})", f"cos({theta})"
     bg.add("body.ze", "0", description="earth vertical velocity from u and w")
     bg.add("body.zd", "1", description="earth vertical velocity dz/dt (down)")
     bg.add("body.weight", "Se", value=f"({weight or mass})*g", description="weight at the CG")
@@ -116,3 +122,4 @@ def add_body(
         ("body.xd", "body.x"),
     ):
         bg.connect(t, h)
+    return theta

@@ -127,7 +127,7 @@ class Trim:
         return head + "\n" + "\n".join(f"  {a:<{width}}  {b}" for a, b in rows)
 
 
-def _guess(model, p: dict[str, float]) -> tuple[np.ndarray, float]:
+def _guess(model, p: dict[str, float]) -> np.ndarray:
     """Rigid aircraft: lift = weight at gamma = 0; the other states 0."""
     V = p["V_flight"]  # noqa: N806
     S = 2.0 * p["semi_span"] * p["chord"]  # noqa: N806
@@ -140,7 +140,7 @@ def _guess(model, p: dict[str, float]) -> tuple[np.ndarray, float]:
         x[idx["body.Mu.p"]] = p["m_total"] * u
         x[idx["body.theta.q"]] = alpha
     x[idx["body.Mw.p"]] = p["m_heave"] * w
-    return x, 0.0
+    return x
 
 
 def trim(model, *, tol: float = 1e-10, max_iter: int = 60) -> Trim:
@@ -151,8 +151,8 @@ def trim(model, *, tol: float = 1e-10, max_iter: int = 60) -> Trim:
     model : Model
         A built ``uav`` (any options).
     tol : float
-        Newton stops when the largest state rate, scaled by the state's size,
-        is below this.
+        Newton stops when the largest residual (state rates in their units per
+        second, the airspeed or flight-path error) is below this.
 
     Raises
     ------
@@ -188,25 +188,24 @@ def trim(model, *, tol: float = 1e-10, max_iter: int = 60) -> Trim:
     # the extra unknown: the tail deflection (a glide), or the held pitch (plunge)
     ie = inputs.index("delta_e" if full else "theta_hold")
     out_idx = {o: i for i, o in enumerate(model.output_names)}
-    x, de = _guess(model, p)
+    x = _guess(model, p)
     u = np.zeros(len(inputs))
     V = p["V_flight"]  # noqa: N806
     # the extra equation: the airspeed (a glide), or level flight (plunge: gamma = 0)
     extra, target = ("V", V) if full else ("gamma", 0.0)
 
+    def unpack(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        xx, uu = x.copy(), u.copy()
+        xx[keep], uu[ie] = z[:-1], z[-1]
+        return xx, uu
+
     def residual(z: np.ndarray) -> np.ndarray:
-        xx = x.copy()
-        xx[keep] = z[: len(keep)]
-        uu = u.copy()
-        uu[ie] = z[-1]
+        xx, uu = unpack(z)
         r = cm.rhs(0.0, xx, uu)[keep]
         return np.append(r, cm.output(0.0, xx, uu)[out_idx[extra]] - target)
 
     def jacobian(z: np.ndarray) -> np.ndarray:
-        xx = x.copy()
-        xx[keep] = z[: len(keep)]
-        uu = u.copy()
-        uu[ie] = z[-1]
+        xx, uu = unpack(z)
         J = cm.jac_x(0.0, xx, uu).toarray()[np.ix_(keep, keep)]
         Ju = cm.jac_u(0.0, xx, uu).toarray()[keep][:, [ie]]
         top = np.hstack([J, Ju])
@@ -214,7 +213,7 @@ def trim(model, *, tol: float = 1e-10, max_iter: int = 60) -> Trim:
         ou = cm.out_jac_u(0.0, xx, uu).toarray()[out_idx[extra], ie]
         return np.vstack([top, np.append(oj, ou)])
 
-    z = np.append(x[keep], de)
+    z = np.append(x[keep], 0.0)
     scale = np.maximum(1.0, np.abs(z))
     ok = False
     with np.errstate(all="ignore"):
@@ -222,7 +221,7 @@ def trim(model, *, tol: float = 1e-10, max_iter: int = 60) -> Trim:
             r = residual(z)
             if not np.all(np.isfinite(r)):
                 break
-            if np.max(np.abs(r)) <= tol * max(1.0, float(np.max(np.abs(z) / scale))):
+            if np.max(np.abs(r)) <= tol:
                 ok = True
                 break
             try:
@@ -243,8 +242,7 @@ def trim(model, *, tol: float = 1e-10, max_iter: int = 60) -> Trim:
             f"(largest state rate left {np.nanmax(np.abs(residual(z))):.3g}); try a speed "
             "nearer the aircraft's own, or a lighter aircraft"
         )
-    x[keep] = z[: len(keep)]
-    u[ie] = z[-1]
+    x, u = unpack(z)
     y = dict(zip(model.output_names, cm.output(0.0, x, u), strict=True))
     res = float(np.max(np.abs(residual(z))))
     alpha, gamma = y["alpha"], y["gamma"]

@@ -114,6 +114,8 @@ UAV_OUTPUTS = {
 }
 
 SIDES = ("left", "right")
+#: The gust normal to the wing (the input ``wing.gust`` is vertical).
+WING_GUST = "cos(phi_glide)*wing.gust"
 
 
 def uav_counts(
@@ -192,15 +194,16 @@ def _derived(bg: BondGraph, ps: ParameterSet, n_strips: int, m_gms: float) -> No
         return a0 / (math.sqrt(1.0 + k * k) + k)
 
     m_total = ps["m_airframe"] + 2.0 * m_gms
+    a_wing = helmbold(a0, A)
     for name, value, unit, text in (
         ("AR_wing", A, "1", "aspect ratio (2 semi_span)^2 / (2 semi_span chord)"),
-        ("a_wing", helmbold(a0, A), "1/rad", "lift slope of the wing: Helmbold, a_lift and AR"),
+        ("a_wing", a_wing, "1/rad", "lift slope of the wing: Helmbold, a_lift and AR"),
         ("a_tail", helmbold(a0, ps["AR_tail"]), "1/rad", "lift slope of the tail: Helmbold"),
         ("k_induced", 1.0 / (math.pi * ps["e_oswald"] * A), "1", "1/(pi e AR)"),
-        ("CL_max", helmbold(a0, A) * ps["alpha_stall"], "1", "stall cap a_wing alpha_stall"),
+        ("CL_max", a_wing * ps["alpha_stall"], "1", "stall cap a_wing alpha_stall"),
         (
             "deps_dalpha",
-            2.0 * helmbold(a0, A) / (math.pi * A),
+            2.0 * a_wing / (math.pi * A),
             "1",
             "downwash gradient at the tail, 2 a_wing / (pi AR) (elliptic wing)",
         ),
@@ -228,7 +231,7 @@ def _strip_forces(
 ) -> tuple[str, str, str]:
     """MSe of one strip's normal force; returns (Z, X, L) expressions [N]."""
     vk = f"{s}.f"
-    gw = "cos(phi_glide)*wing.gust"
+    gw = WING_GUST
     W_k = f"({vk} + {gw})"  # noqa: N806 - relative wind normal to the strip (down)
     V2 = f"({U}**2 + {W_k}**2)"  # noqa: N806
     if aero == "quasi-steady":
@@ -244,31 +247,47 @@ def _strip_forces(
     if stall:
         cl = f"min(max({cl}, -CL_max), CL_max)"
     cd = f"(CD0_wing + k_induced*({cl})**2)"
-    half = f"0.5*rho*S_strip*sqrt({V2})"
-    z = f"-{half}*(({cl})*{U} + {cd}*{W_k}){relief}"
-    x = f"{half}*(({cl})*{W_k} - {cd}*{U})"
-    bg.add(f"{s}_Z", "MSe", expr=z, description="strip normal force (down): lift and drag")
+    z, x = _add_forces(bg, s, "S_strip", cl, cd, W_k, relief)
+    return z, x, f"0.5*rho*S_strip*{V2}*{cl}"
+
+
+def _add_forces(
+    bg: BondGraph,
+    s: str,
+    area: str,
+    cl: str,
+    cd: str,
+    W: str,
+    extra: str = "",  # noqa: N803
+) -> tuple[str, str]:
+    """MSe ``s_Z`` on the junction ``s`` (the force along its normal, down) and ``s_X``
+    on the surge: lift normal to the relative wind ``(u, W)``, drag along it, of a
+    surface of ``area``; ``extra`` is added to the normal force. Returns their efforts."""
+    half = f"0.5*rho*{area}*sqrt({U}**2 + {W}**2)"
+    z = f"-{half}*(({cl})*{U} + {cd}*{W}){extra}"
+    x = f"{half}*(({cl})*{W} - {cd}*{U})"
+    bg.add(f"{s}_Z", "MSe", expr=z, description="normal force (down): lift and drag")
     bg.connect(f"{s}_Z", s)
-    bg.add(f"{s}_X", "MSe", expr=x, description="strip force along the body x axis")
+    bg.add(f"{s}_X", "MSe", expr=x, description="force along the body x axis")
     bg.connect(f"{s}_X", "body.u")
-    return f"{s}_Z.e", f"{s}_X.e", f"0.5*rho*S_strip*{V2}*{cl}"
+    return f"{s}_Z.e", f"{s}_X.e"
 
 
-def _patch_strip(ps: ParameterSet, dy: float, n_strips: int) -> int:
-    """The strip (1-based) that holds the middle of the GMS patch."""
-    return int(np.clip((ps["patch_x0"] + ps["patch_span"] / 2) // dy, 0, n_strips - 1)) + 1
+def _strip_at(y: float, dy: float, n_strips: int) -> int:
+    """The strip (1-based) that holds span position ``y`` [m]."""
+    return int(np.clip(y // dy, 0, n_strips - 1)) + 1
 
 
 def _add_feathers(
     bg: BondGraph,
-    P: str,
+    P: str,  # noqa: N803
     ps: ParameterSet,
     n_feathers: int,
-    strips: np.ndarray,
-    dy: float,  # noqa: N803
+    n_strips: int,
+    dy: float,
+    k_patch: int,
 ) -> dict[int, list[str]]:
-    """The GMS of one wing on the strip at its patch; feathers by strip."""
-    k_patch = _patch_strip(ps, dy, len(strips))
+    """The GMS of one wing on its patch strip ``k_patch``; its feathers by strip."""
     g = f"{P}.gms"
     bg.add(f"{g}.skeleton", "1", description="velocity of the GMS skeleton (up)")
     bg.add(f"{g}.I32", "I", value="m_skeleton", description="skeletal structure (Table 2: I32)")
@@ -277,16 +296,13 @@ def _add_feathers(
     bg.connect(f"{P}.s{k_patch}", f"{g}.T")
     bg.connect(f"{g}.T", f"{g}.skeleton")
     by_strip: dict[int, list[str]] = {}
-    if n_feathers == 0:
-        return by_strip
     proto = feather(ps, base="port", n_share=n_feathers, aero="quasi-steady", aero_frame="base")
     le = ps["x_cg"] - ps["x_wing"] - ps["chord"] / 4  # leading edge aft of the nose
     for i, (xs, yc, surf) in enumerate(feather_positions(n_feathers, ps), 1):
         f = f"{P}.feather{i}"
         bg.add_component(f, proto)
         bg.connect(f"{g}.skeleton", f"{f}.base")
-        k = int(np.clip(xs // dy, 0, len(strips) - 1)) + 1
-        by_strip.setdefault(k, []).append(f)
+        by_strip.setdefault(_strip_at(xs, dy, n_strips), []).append(f)
         side = "upper" if surf > 0 else "lower"
         for key, val, unit, text in (
             ("x_pos", xs, "m", f"span position of feather {i} ({side} surface)"),
@@ -382,7 +398,9 @@ def uav(
     )
     # the GMS's weight acts on its strip (below), the rest at the CG
     weight = "m_total - 2*m_gms"
-    add_body(bg, mass="m_total", heave_mass="m_heave", inertia="Iyy", dof=dof, weight=weight)
+    theta = add_body(
+        bg, mass="m_total", heave_mass="m_heave", inertia="Iyy", dof=dof, weight=weight
+    )
     pitch = dof == "full"
     dy = l / n_strips
     strips = (np.arange(n_strips) + 0.5) * dy
@@ -407,16 +425,15 @@ def uav(
         P = f"wing_{side}"  # noqa: N806
         add_wing_structure(bg, P, modes, strips, pitch=pitch)
         by_strip: dict[int, list[str]] = {}
-        k_patch = _patch_strip(ps, dy, n_strips)
+        k_patch = _strip_at(ps["patch_x0"] + ps["patch_span"] / 2, dy, n_strips)
         if gms:
-            by_strip = _add_feathers(bg, P, ps, n_feathers, strips, dy)
+            by_strip = _add_feathers(bg, P, ps, n_feathers, n_strips, dy, k_patch)
         else:
             bg.add(
                 f"{P}.gms_mass", "I", value="m_gms", description="latched GMS, a mass on its strip"
             )
             bg.connect(f"{P}.s{k_patch}", f"{P}.gms_mass")
         # its weight, along the strip's normal (down) and the body's x axis
-        theta = "body.theta.q" if dof == "full" else "theta_hold"
         bg.add(
             f"{P}.gms_weight",
             "MSe",
@@ -424,7 +441,7 @@ def uav(
             description="weight of the GMS on its strip, normal component",
         )
         bg.connect(f"{P}.gms_weight", f"{P}.s{k_patch}")
-        if dof == "full":
+        if pitch:
             bg.add(
                 f"{P}.gms_weight_x",
                 "MSe",
@@ -455,7 +472,7 @@ def uav(
         bg.output(f"tip_{side}", balanced_sum([f"{P}.K_{n}.q" for n in modes.names]))
     _add_tail(bg, pitch=pitch, zs=zs, xs=xs)
     _add_body_loads(bg, pitch=pitch, zs=zs, xs=xs)
-    _outputs(bg, zs, xs, lifts)
+    _outputs(bg, zs, xs, lifts, theta)
     return bg
 
 
@@ -470,7 +487,7 @@ def _add_tail(bg: BondGraph, *, pitch: bool, zs: list[str], xs: list[str]) -> No
         source="derived",
         description="tail aerodynamic centre aft of the nose (x_cg + l_tail)",
     )
-    gust = "cos(phi_glide)*wing.gust"
+    gust = WING_GUST
     # downwash: eps = deps_dalpha * (wing angle l_tail/V ago), a first-order lag
     # (the classical delay, to first order in its time: the M_alpha-dot term)
     bg.add("tail.eps", "C", value=1.0, description="lagged wing angle of attack [rad]")
@@ -493,18 +510,11 @@ def _add_tail(bg: BondGraph, *, pitch: bool, zs: list[str], xs: list[str]) -> No
         bg.connect(junction, f"tail.T{j}")
         bg.connect(f"tail.T{j}", "tail.v")
     W_t = "(tail.s.f + tail.gust)"  # noqa: N806
-    V2 = f"({U}**2 + {W_t}**2)"  # noqa: N806
     cl = f"a_tail*(i_tail + delta_e + atan2({W_t}, {U}) - deps_dalpha*tail.eps.q)"
     cd = f"(CD0_tail + ({cl})**2/(pi*e_oswald*AR_tail))"
-    half = f"0.5*rho*S_tail*sqrt({V2})"
-    bg.add(
-        "tail.Z", "MSe", expr=f"-{half}*(({cl})*{U} + {cd}*{W_t})", description="tail normal force"
-    )
-    bg.connect("tail.Z", "tail.s")
-    bg.add("tail.X", "MSe", expr=f"{half}*(({cl})*{W_t} - {cd}*{U})", description="tail x force")
-    bg.connect("tail.X", "body.u")
-    zs.append("tail.Z.e")
-    xs.append("tail.X.e")
+    z, x = _add_forces(bg, "tail.s", "S_tail", cl, cd, W_t)
+    zs.append(z)
+    xs.append(x)
     bg.output("delta_e_out", "delta_e")
 
 
@@ -527,13 +537,12 @@ def _add_body_loads(bg: BondGraph, *, pitch: bool, zs: list[str], xs: list[str])
         bg.connect("body.M0", "body.q")
 
 
-def _outputs(bg: BondGraph, zs: list[str], xs: list[str], lifts: list[str]) -> None:
+def _outputs(bg: BondGraph, zs: list[str], xs: list[str], lifts: list[str], theta: str) -> None:
     # zs and xs hold the aerodynamic forces only (the GMS's weight is not in them)
     Z, X = balanced_sum(zs), balanced_sum(xs)  # noqa: N806
     V = f"sqrt({U}**2 + {W}**2)"  # noqa: N806
     bg.output("nz", f"((-({Z}))*{U} + ({X})*{W})/({V}*m_total*g)")
     bg.output("q", Q)
-    theta = "body.theta.q" if "body.theta" in bg.elements else "theta_hold"
     bg.output("theta", theta)
     bg.output("alpha", f"atan2({W}, {U})")
     bg.output("gamma", f"{theta} - atan2({W}, {U})")

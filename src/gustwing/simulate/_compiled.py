@@ -224,16 +224,10 @@ def _integrate(cm, sigs, names, t, x0, rtol, atol, model) -> np.ndarray:
         # sets its stop time at every change of the controls): no step straddles
         # it, and the integration goes on with its history (u is continuous)
         marks = np.searchsorted(stops, ends, side="left").astype(float)[None, :]
-        if sampled:
-            # a sampled input is linear between its samples and kinks at each: stop
-            # at every sample too, or the steps straddle the kinks and the error test
-            # fails at each (a turbulence record: 5x the steps)
-            marks = np.arange(ends.size, dtype=float)[None, :]
         n_s = samples.size if sampled else 0
         F = _integrator(cm, n_s, tuple((ends - a).tolist()), rtol, atol)
         p = np.concatenate([np.ravel(v) for v in params])
-        stopping = stops.size or sampled
-        xf = _call(F, xs, p, marks if stopping else marks[:, :1], a, b, t_end, model)
+        xf = _call(F, xs, p, marks if stops.size else marks[:, :1], a, b, t_end, model)
         x[i0 - 1 : i1 - 1] = xf[:, np.searchsorted(ends, times)].T
         xs = xf[:, -1]
     return x

@@ -81,9 +81,10 @@ def run_case(recipe: Recipe, case: Case) -> dict[str, Any]:
 
         # from the trim; each gust input meets the frozen gust at its own place
         x0 = dict(tr.state)
-        inputs.update({n: Constant(tr.inputs[n]) for n, v in recipe.inputs if v == TRIM})
+        held = {n for n, v in recipe.inputs if v == TRIM}
+        inputs.update({n: Constant(tr.inputs[n]) for n in held})
         for n, tau in penetration_delays(system.inputs, system.parameters, tr.V).items():
-            if tau and dict(recipe.inputs)[n] != TRIM:
+            if tau and n not in held:
                 inputs[n] = delayed(inputs[n], tau)
     res = simulate(
         system,
