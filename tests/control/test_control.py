@@ -4,14 +4,16 @@
 * LQG is the H2-optimal controller (the separation principle): its closed loop's
   H2 norm equals h2syn's, to the Riccati solvers' rounding (1e-8).
 * The H2 norm three ways (Gramian, frequency integral, impulse energy) agree:
-  1e-8 between the first two (quad's tolerance), 1e-4 for the impulse's
+  1e-7 between the first two (quad's tolerance), 1e-4 for the impulse's
   trapezoidal rule on its geometric grid.
 * H-infinity: the achieved norm (a frequency sweep refined) is at most the gamma
   hinfsyn reports and equals Slycot's AB13DD (python-control's linfnorm) to 1e-6.
 * The closed loop equals python-control's LFT of the same systems, in frequency
   response and in simulation.
-* No stabilising controller beats the H2-optimal one: the tuned local law's norm
-  is at least h2syn's.
+* No stabilising controller beats the H2-optimal one: the H-infinity design's
+  norm is at least h2syn's. The tuned local law (static: white measurement
+  noise passes through it, so its norm from ``[w; v]`` is infinite) minimises
+  the norm from the disturbances alone: both neighbours of its gain cost more.
 """
 
 from __future__ import annotations
@@ -99,11 +101,21 @@ def test_lqg_is_the_h2_optimal_controller(designs) -> None:
 
 
 @pytest.mark.parametrize("kind", ["lqg", "h2", "hinf", "local"])
-def test_h2_norm_three_ways(designs, kind: str) -> None:
+def test_h2_norm_three_ways(designs, feather_plant, kind: str) -> None:
     cl = designs[kind].closed_loop
+    if kind == "local":  # a static law: the norm from the disturbance alone is finite
+        assert h2_norm(cl) == math.inf
+        nw = feather_plant.n_w
+        cl = StateSpace(
+            cl.A, cl.B[:, :nw], cl.C, cl.D[:, :nw], cl.states, cl.inputs[:nw], cl.outputs
+        )
+        # two Bartels-Stewart solves (SciPy's, and LAPACK's DTRSYL on a sorted Schur
+        # form): rounding on the feather's stiff poles, 1e-9 measured
+        assert h2_norm(cl) == pytest.approx(designs[kind].h2_disturbance, rel=1e-8)
     g = h2_norm(cl)
-    assert g > 0
-    assert h2_norm_frequency(cl) == pytest.approx(g, rel=1e-8)
+    assert 0 < g < math.inf
+    # quad's integral of a peaky integrand over 8 decades: 1.9e-8 measured (local law)
+    assert h2_norm_frequency(cl) == pytest.approx(g, rel=1e-7)
     assert h2_norm_impulse(cl) == pytest.approx(g, rel=1e-4)
 
 
@@ -119,8 +131,24 @@ def test_hinf_achieves_its_gamma(designs) -> None:
 
 def test_no_controller_beats_the_h2_optimum(designs) -> None:
     best = designs["h2"].h2_norm
-    for kind in ("hinf", "local"):
-        assert designs[kind].h2_norm >= best * (1 - 1e-9), kind
+    assert designs["hinf"].h2_norm >= best * (1 - 1e-9)
+
+
+def test_the_tuned_local_gain_is_a_minimum(feather_plant, designs) -> None:
+    d = designs["local"]
+    assert d.gain is not None and d.gain != 0.0
+    for f in (0.98, 1.02):
+        other = local(feather_plant, gain=f * d.gain)
+        assert other.h2_disturbance > d.h2_disturbance
+
+
+def test_local_law_through_a_filter(feather_plant) -> None:
+    d = local(feather_plant, gain=0.05, tau=1e-3)
+    k = d.controller
+    assert k.A.shape == (1, 1) and k.A[0, 0] == pytest.approx(-1e3)
+    # its DC gain is the static law's, its norm from [w; v] finite (the filter)
+    assert (k.D - k.C @ np.linalg.solve(k.A, k.B))[0, 0] == pytest.approx(0.05)
+    assert math.isfinite(d.h2_norm)
 
 
 def test_the_closed_loop_is_python_control_s_lft(feather_plant, designs) -> None:

@@ -1,4 +1,5 @@
-"""``gustwing design``: a controller for a model's GMS, written to DIR/design.json."""
+"""``gustwing design``: a controller for a model's GMS, written to DIR; and the loop
+that ``gustwing simulate --controller`` closes with it."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from pathlib import Path
 
 from ..errors import InputError
 
-__all__ = ["add_design_parser", "cmd_design"]
+__all__ = ["add_design_parser", "cmd_design", "close_loop"]
 
 KINDS = ("local", "lqg", "h2", "hinf")
 
@@ -22,15 +23,34 @@ def add_design_parser(sub, common) -> None:
     s.add_argument("--controller", required=True, choices=KINDS)
     for opt, what in (
         ("--disturbance", "input the disturbance enters by (repeatable)"),
-        ("--control", "input the controller drives (repeatable)"),
-        ("--measure", "output the controller reads (repeatable)"),
+        ("--control", "input the controller drives (repeatable; with * a group: one signal)"),
+        ("--measure", "output the controller reads (repeatable; with * the group's mean)"),
         ("--output", "performance output (repeatable)"),
     ):
         s.add_argument(opt, action="append", required=True, metavar="NAME", help=what)
+    s.add_argument(
+        "--weight",
+        action="append",
+        type=float,
+        metavar="W",
+        help="weight of each --output, in their order (default 1 each)",
+    )
     s.add_argument("--effort", type=float, default=1.0, help="weight of every control (> 0)")
     s.add_argument("--noise", type=float, default=1e-3, help="measurement noise (> 0)")
     s.add_argument(
-        "--order", type=int, metavar="N", help="h2, hinf: synthesise on a balanced truncation"
+        "--turbulence",
+        metavar="SPEC",
+        help="the disturbance's forming filter, e.g. dryden:component=w,h=50,"
+        "severity=moderate,V=8 (default: white noise)",
+    )
+    s.add_argument(
+        "--order", type=int, metavar="N", help="lqg, h2, hinf: design on a balanced truncation"
+    )
+    s.add_argument(
+        "--gain", type=float, metavar="K", help="local: this gain (e.g. the paper's K_ctl), untuned"
+    )
+    s.add_argument(
+        "--tau", type=float, metavar="S", help="local: a first-order filter k/(tau s + 1) [s]"
     )
     s.add_argument(
         "--at",
@@ -42,37 +62,143 @@ def add_design_parser(sub, common) -> None:
     s.set_defaults(fn=cmd_design)
 
 
+def _linearised(args, model):
+    """``(ss, outputs, inputs)``: the state space, and the model's outputs and inputs
+    (by name) where it was linearised: its trim (the uav), else ``--at`` or zero
+    (empty: the record's operating point is zero)."""
+    import sys
+
+    import numpy as np
+
+    from ._flight import trim_of
+    from ._main import _floats, _statespace
+
+    at = _floats(args.at, "--at")
+    tr = None if at else trim_of(args, model)
+    if tr is None:
+        if not at or model.is_linear:
+            return _statespace(model, at), {}, {}
+        x = np.array([at.get(n, 0.0) for n in model.states])
+        u = np.array([at.get(n, 0.0) for n in model.inputs])
+        outs = dict(zip(model.output_names, map(float, model.output(0.0, x, u)), strict=True))
+        return _statespace(model, at), outs, {n: at[n] for n in model.inputs if n in at}
+    print(
+        f"{model.name}: linearised at the trim (V = {tr.V:.4g} m/s); states and "
+        "inputs in deviations from it",
+        file=sys.stderr,
+    )
+    x = np.array([tr.state[n] for n in model.states])
+    u = np.array([tr.inputs.get(n, 0.0) for n in model.inputs])
+    y = model.output(0.0, x, u)
+    outs = dict(zip(model.output_names, map(float, y), strict=True))
+    return model.linearize(dict(tr.state), dict(tr.inputs)), outs, dict(tr.inputs)
+
+
 def cmd_design(args) -> int:
     from .._io import atomic_write_text
-    from ..control import design_record, h2, hinf, local, lqg, plant
-    from ._main import _linear_model, _load
+    from ..control import design_record, h2, hinf, local, lqg, plant, turbulence_filter
+    from ._main import _floats, _load
 
     for opt in ("effort", "noise"):
         v = getattr(args, opt)
         if not (math.isfinite(v) and v > 0):
             raise InputError(f"--{opt}: expected a positive number, found {v:g}")
-    if args.order is not None and args.controller not in ("h2", "hinf"):
-        raise InputError("--order applies to --controller h2 or hinf")
+    if args.order is not None and args.controller == "local":
+        raise InputError("--order applies to --controller lqg, h2 or hinf")
+    for opt in ("gain", "tau"):
+        if getattr(args, opt) is not None and args.controller != "local":
+            raise InputError(f"--{opt} applies to --controller local")
+    if args.weight is not None and len(args.weight) != len(args.output):
+        raise InputError(
+            f"--weight: expected one per --output ({len(args.output)}), found {len(args.weight)}"
+        )
+    forming = turbulence_filter(args.turbulence) if args.turbulence else None
     model = _load(args)
-    ss = _linear_model(args, model)
+    ss, outs, ins = _linearised(args, model)
     p = plant(
         ss,
         disturbances=args.disturbance,
         controls=args.control,
         measurements=args.measure,
         performance=args.output,
+        weights=args.weight,
         effort=args.effort,
         noise=args.noise,
+        forming=forming,
     )
-    fn = {"local": local, "lqg": lqg, "h2": h2, "hinf": hinf}[args.controller]
-    d = fn(p, order=args.order) if args.order is not None else fn(p)
+    if args.controller == "local":
+        d = local(p, gain=args.gain, tau=args.tau)
+    else:
+        fn = {"lqg": lqg, "h2": h2, "hinf": hinf}[args.controller]
+        d = fn(p, order=args.order)
+    rec = design_record(p, d, outputs=outs, inputs=ins)
+    rec["parameters"] = _floats(args.set, "--set")
+    rec["turbulence"] = args.turbulence
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "design.json", json.dumps(design_record(p, d)) + "\n")
+    from ..control._compare import comparison_rows, design_figure
+
+    rows = comparison_rows(p, d)
+    files = [out / "design.json", out / "controller.json", out / "comparison.csv"]
+    atomic_write_text(files[0], json.dumps(rec) + "\n")
+    atomic_write_text(files[1], d.controller.to_json() + "\n")
+    atomic_write_text(files[2], "\n".join(",".join(map(str, r)) for r in rows) + "\n")
+    fig = design_figure(p, d)
+    files.append(out / "design.png")
+    fig.savefig(files[-1], dpi=110)
     extra = f", gamma {d.gamma:.6g}" if d.gamma is not None else ""
     extra += f", gain {d.gain:.6g}" if d.gain is not None else ""
+    worst = min((m.disk_margin for m in d.margins), default=math.inf)
     print(
         f"{d.kind}: {len(d.controller.states)} controller states; closed loop H2 norm "
-        f"{d.h2_norm:.6g}, H-infinity norm {d.hinf_norm:.6g}{extra}; wrote {out / 'design.json'}"
+        f"{d.h2_norm:.6g} (from the disturbances alone {d.h2_disturbance:.6g}), H-infinity "
+        f"norm {d.hinf_norm:.6g}{extra}; smallest disk margin {worst:.3g}"
     )
+    for r in rows[1:]:
+        change = f" ({r[3]:+.1f} %)" if math.isfinite(r[3]) else ""
+        print(f"  {r[0]}: RMS {r[1]:.4g} open loop, {r[2]:.4g} closed{change}")
+    print("wrote " + ", ".join(str(f) for f in files))
     return 0
+
+
+def close_loop(args, model, inputs: dict, given: set[str]):
+    """``(system, inputs, report)``: ``model`` with the controller of ``--controller``
+    closed around it (limited unless ``--no-limits``), the inputs less the ones it
+    drives, and a function of the result giving the lines that say what the
+    actuators did."""
+    from ..control import actuator_limits, controlled, load_design, saturation_statistics
+    from ._main import _start_params
+
+    rec = load_design(args.controller)
+    for name, value in (rec.get("parameters") or {}).items():
+        have = getattr(model, "parameters", {}).get(name)
+        if have is not None and not math.isclose(float(have.value), float(value), abs_tol=1e-15):
+            raise InputError(
+                f"--controller {args.controller}: designed with {name} = {value:g}; this model "
+                f"has {name} = {float(have.value):g} (give --set {name}={value:g})"
+            )
+    limits = None if args.no_limits else actuator_limits(_start_params(args))
+    system = controlled(model, rec, limits=limits)
+    driven = [n for n in model.inputs if n not in system.inputs]
+    clash = sorted(set(driven) & given)
+    if clash:
+        raise InputError(
+            f"--input {clash[0]}: driven by the controller of {args.controller}; leave it out"
+        )
+    kept = {k: v for k, v in inputs.items() if k not in driven}
+
+    def report(res) -> list[str]:
+        if limits is None:
+            return [f"controller {rec['kind']}: actuators unlimited (--no-limits)"]
+        st = saturation_statistics(res, system, limits)
+        worst = max(range(len(st.channels)), key=lambda j: st.fraction[j])
+        line = (
+            f"controller {rec['kind']}: current limit {limits.current:g} A; "
+            f"{st.channels[worst]} at it {100 * st.fraction[worst]:.1f} % of the run "
+            f"({st.spells[worst]} spells, longest {st.longest[worst]:.3g} s)"
+        )
+        if math.isfinite(st.travel_fraction):
+            line += f"; a flap beyond its travel {100 * st.travel_fraction:.1f} % of the run"
+        return [line]
+
+    return system, kept, report

@@ -192,9 +192,17 @@ def cmd_simulate(args) -> int:
 
     x0, held, note = start_from_trim(args, model, _floats(args.x0, "--x0"), set(inputs))
     inputs.update(held)
-    res = simulate(model, inputs, t_end=args.t_end, dt=args.dt, x0=x0, method=args.method, **tols)
-    if note:  # said once it worked: a mistake below stays one error line
-        print(note, file=sys.stderr)
+    system, lines = model, []
+    if args.controller:
+        from ._design import close_loop
+
+        system, inputs, report = close_loop(args, model, inputs, set(given))
+    res = simulate(system, inputs, t_end=args.t_end, dt=args.dt, x0=x0, method=args.method, **tols)
+    if args.controller:
+        lines = report(res)
+    for line in [note, *lines]:  # said once it worked: a mistake below stays one error line
+        if line:
+            print(line, file=sys.stderr)
     from ._flight import torque_warning
 
     warn = torque_warning(model, res)
@@ -511,6 +519,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument(
         "--atol", type=float, metavar="A", help="absolute tolerance of the solver (default 1e-10)"
+    )
+    s.add_argument(
+        "--controller",
+        metavar="DESIGN.json",
+        help="close the loop with a controller from gustwing design (its actuators limited "
+        "by i_max, F_max; --no-limits: not)",
+    )
+    s.add_argument(
+        "--no-limits", action="store_true", help="with --controller: the actuators unlimited"
     )
     s.set_defaults(fn=cmd_simulate)
 

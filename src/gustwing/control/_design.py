@@ -12,13 +12,18 @@ controller), its poles and its H2 and H-infinity norms.
 * ``h2``, ``hinf``: python-control's ``h2syn`` and ``hinfsyn`` (Slycot's SB10HD
   and SB10AD) on the same plant.
 * ``local``: the paper's architecture, each measurement fed back to its own
-  control with one gain ``u_i = -k y_i`` (decentralised, static), ``k`` the
-  minimiser of the closed loop's H2 norm (a Lyapunov equation per trial) over
-  the gains that stabilise.
+  control with one gain, ``u_i = k y_i`` (decentralised; static, or through a
+  first-order filter ``k/(tau s + 1)``), ``k`` given (the paper's calibrated
+  ``K_ctl``) or the minimiser of the closed loop's H2 norm from the
+  disturbances (a Lyapunov equation per trial) over the gains that stabilise.
+  The sign is the paper's: a positive ``k`` is current per volt in the sense
+  of the feather's own law.
 
 A stiff plant (the wing with its GMS: poles from -6e4 to -0.4 1/s) defeats the
-Riccati solvers of the synthesis; ``order=`` synthesises on its balanced
-truncation instead, and the closed loop is still the full plant's.
+Riccati solvers of the synthesis; ``order=`` synthesises (LQG, H2,
+H-infinity) on its balanced truncation instead, and the closed loop is still
+the full plant's. Every design carries each control channel's gain, phase and
+disk margins (:mod:`gustwing.control._margins`).
 """
 
 from __future__ import annotations
@@ -30,7 +35,8 @@ import numpy as np
 
 from ..bondgraph import StateSpace
 from ..errors import InputError, ModelError
-from ._norms import h2_norm, hinf_norm
+from ._margins import LoopMargins, loop_margins
+from ._norms import h2_norm, h2_norm_if_stable, hinf_norm
 from ._plant import Plant
 
 __all__ = ["Design", "closed_loop", "design_record", "lqg", "h2", "hinf", "local"]
@@ -49,14 +55,22 @@ class Design:
     closed_loop : StateSpace
         From ``[w; v]`` to ``z``.
     h2_norm, hinf_norm : float
-        Of the closed loop.
+        Of the closed loop, from ``[w; v]`` (the norms the synthesis minimises).
+    h2_disturbance : float
+        The H2 norm from the disturbances ``w`` alone (the turbulence's RMS effect
+        on ``z`` when ``w`` is its forming filter's white noise): finite for a
+        static law, through which white measurement noise would pass unfiltered.
     gamma : float or None
         The bound ``hinfsyn`` reports (H-infinity designs).
     gain : float or None
-        The local law's gain (local designs).
+        The local law's gain ``k`` in ``u_i = k y_i`` (local designs).
+    tau : float or None
+        The local law's filter time constant [s] (None: static).
     order : int or None
         The order of the balanced truncation the synthesis ran on (None: the full
         plant); the closed loop is always the full plant's.
+    margins : tuple of LoopMargins
+        Per control channel, the other loops closed.
     """
 
     kind: str
@@ -67,6 +81,9 @@ class Design:
     gamma: float | None = None
     gain: float | None = None
     order: int | None = None
+    tau: float | None = None
+    margins: tuple[LoopMargins, ...] = ()
+    h2_disturbance: float = float("nan")
 
     @property
     def poles(self) -> np.ndarray:
@@ -79,10 +96,13 @@ class Design:
         return {
             "kind": self.kind,
             "h2_norm": self.h2_norm,
+            "h2_disturbance": self.h2_disturbance,
             "hinf_norm": self.hinf_norm,
             "gamma": self.gamma,
             "gain": self.gain,
+            "tau": self.tau,
             "order": self.order,
+            "margins": [m.to_dict() for m in self.margins],
             "controller": self.controller.to_dict(),
             "closed_loop": self.closed_loop.to_dict(),
         }
@@ -92,27 +112,66 @@ class Design:
         return json.dumps(self.to_dict())
 
 
-def design_record(p: Plant, d: Design) -> dict:
+def design_record(
+    p: Plant,
+    d: Design,
+    *,
+    outputs: dict[str, float] | None = None,
+    inputs: dict[str, float] | None = None,
+) -> dict:
     """What ``gustwing design`` writes to ``design.json``: the generalised ``plant``,
     the ``controller`` and the ``closed_loop`` (each in the format of ``statespace
     --json``), the ``connections`` (plant output to controller input, controller
     output to plant input), the ``kind``, the norms, and the ``disturbances`` and
     ``performance`` they refer to. The closed loop is the lower LFT of the plant
-    and the controller through those connections."""
+    and the controller through those connections.
+
+    For closing the loop on the model itself (:func:`~gustwing.control.controlled`):
+    ``model`` (which model inputs each control drives, which outputs each
+    measurement averages), ``D22`` (the measurements' direct dependence on the
+    controls) and ``operating_point``: the measurements' and controls' values
+    where the model was linearised, from ``outputs`` and ``inputs`` (the model's
+    values there, by name; default zero: a linear model)."""
     nz, nwv = p.n_z, p.n_w + p.n_v
+    outs, ins = outputs or {}, inputs or {}
+    op = {
+        "controls": {
+            c: float(np.mean([ins.get(n, 0.0) for n in m]))
+            for c, m in zip(p.controls, p.control_map, strict=True)
+        },
+        "measurements": {
+            y: float(np.mean([outs.get(n, 0.0) for n in m]))
+            for y, m in zip(p.measurements, p.measurement_map, strict=True)
+        },
+    }
     return {
         "kind": d.kind,
         "h2_norm": d.h2_norm,
+        "h2_disturbance": d.h2_disturbance,
         "hinf_norm": d.hinf_norm,
         "gamma": d.gamma,
         "gain": d.gain,
+        "tau": d.tau,
         "order": d.order,
+        "margins": [m.to_dict() for m in d.margins],
         "disturbances": list(p.P.inputs[:nwv]),
         "performance": list(p.P.outputs[:nz]),
         "connections": {
             "measurements": [[p.P.outputs[nz + i], d.controller.inputs[i]] for i in range(p.n_y)],
             "controls": [[d.controller.outputs[i], p.P.inputs[nwv + i]] for i in range(p.n_u)],
         },
+        # what each channel is in the model itself: the inputs a control drives (all
+        # with its signal), the outputs a measurement averages
+        "model": {
+            "name": p.open_loop.name,
+            "controls": {c: list(m) for c, m in zip(p.controls, p.control_map, strict=True)},
+            "measurements": {
+                y: list(m) for y, m in zip(p.measurements, p.measurement_map, strict=True)
+            },
+            "dropped_states": list(p.dropped),
+        },
+        "operating_point": op,
+        "D22": p.blocks()["D22"].tolist(),
         "plant": p.P.to_dict(),
         "controller": d.controller.to_dict(),
         "closed_loop": d.closed_loop.to_dict(),
@@ -169,18 +228,62 @@ def _controller(p: Plant, a, b, c, d, kind: str) -> StateSpace:
     )
 
 
+def static_law(p: Plant, gain: np.ndarray, kind: str) -> StateSpace:
+    """The static controller ``u = gain y`` (no states); ``gain`` of shape
+    ``(n_u, n_y)``, zero for the open loop."""
+    return _controller(p, np.zeros((0, 0)), np.zeros((0, p.n_y)), np.zeros((p.n_u, 0)), gain, kind)
+
+
 def _design(p: Plant, k: StateSpace, kind: str, **extra) -> Design:
     cl = closed_loop(p, k)
     if np.max(np.linalg.eigvals(cl.A).real) >= 0:
         raise ModelError(f"{kind}: the designed controller does not stabilise the plant")
-    return Design(kind, k, cl, h2_norm(cl), hinf_norm(cl)[0], **extra)
+    margins = loop_margins(p, k)
+    h2w = _h2_disturbance(cl, p.n_w)
+    return Design(kind, k, cl, h2_norm(cl), _peak(cl), margins=margins, h2_disturbance=h2w, **extra)
 
 
-def lqg(p: Plant) -> Design:
-    """LQR with the plant's weights, and a Kalman filter of its noise intensities."""
+def _h2_disturbance(cl: StateSpace, n_w: int) -> float:
+    if np.any(cl.D[:, :n_w]):
+        return float("inf")
+    return h2_norm_if_stable(cl.A, cl.B[:, :n_w], cl.C)
+
+
+def _peak(cl: StateSpace) -> float:
+    """The closed loop's H-infinity norm by Slycot's AB13DD (``control.linfnorm``, a
+    Hamiltonian bisection: seconds where the frequency sweep of :func:`hinf_norm`,
+    its check in the tests, takes tens on the uav)."""
     import control
 
-    b = p.blocks()
+    try:
+        return float(control.linfnorm(control.ss(cl.A, cl.B, cl.C, cl.D))[0])
+    except ImportError:  # Slycot missing: the sweep
+        return hinf_norm(cl)[0]
+
+
+def _split(p: Plant, sys) -> dict[str, np.ndarray]:
+    """The blocks of a python-control state space with ``p``'s channel sizes."""
+    nwv, nz = p.n_w + p.n_v, p.n_z
+    A, B, C, D = (np.atleast_2d(np.asarray(getattr(sys, k), dtype=float)) for k in "ABCD")  # noqa: N806
+    return {
+        "A": A,
+        "B1": B[:, :nwv],
+        "B2": B[:, nwv:],
+        "C1": C[:nz],
+        "C2": C[nz:],
+        "D11": D[:nz, :nwv],
+        "D12": D[:nz, nwv:],
+        "D21": D[nz:, :nwv],
+        "D22": D[nz:, nwv:],
+    }
+
+
+def lqg(p: Plant, *, order: int | None = None) -> Design:
+    """LQR with the plant's weights, and a Kalman filter of its noise intensities
+    (of the plant, or of its balanced truncation to ``order`` states)."""
+    import control
+
+    b = p.blocks() if order is None else _split(p, _reduced(p, order))
     Bw, Bv = b["B1"][:, : p.n_w], b["B1"][:, p.n_w :]  # noqa: N806
     if np.any(Bv) or np.any(b["D22"]):
         raise InputError("lqg: the measurement noise must not enter the states, nor u the outputs")
@@ -197,7 +300,7 @@ def lqg(p: Plant) -> Design:
     L, _, _ = control.lqe(b["A"], np.eye(b["A"].shape[0]), b["C2"], W, V)  # noqa: N806
     A, B2, C2 = b["A"], b["B2"], b["C2"]  # noqa: N806
     k = _controller(p, A - B2 @ K - L @ C2, L, -K, np.zeros((p.n_u, p.n_y)), "lqg")
-    return _design(p, k, "lqg")
+    return _design(p, k, "lqg", order=order)
 
 
 def _reduced(p: Plant, order: int | None):
@@ -249,9 +352,17 @@ def hinf(p: Plant, *, order: int | None = None) -> Design:
     return _design(p, k, "hinf", gamma=gamma, order=order)
 
 
-def local(p: Plant, *, bounds: tuple[float, float] = (-1e3, 1e3)) -> Design:
-    """The decentralised static law ``u_i = -k y_i`` (needs as many controls as
-    measurements, paired in order), ``k`` minimising the closed loop's H2 norm."""
+def local(
+    p: Plant,
+    *,
+    gain: float | None = None,
+    tau: float | None = None,
+    bounds: tuple[float, float] = (-1e3, 1e3),
+) -> Design:
+    """The decentralised law ``u_i = k y_i`` (static, or ``k/(tau s + 1)`` with
+    ``tau`` [s]), each control with its own measurement, paired in order: ``k`` as
+    given (the paper's calibrated gain), else the minimiser of the closed loop's
+    H2 norm from the disturbances (``h2_disturbance``) within ``bounds``."""
     from scipy.optimize import minimize_scalar
 
     if p.n_u != p.n_y:
@@ -259,33 +370,39 @@ def local(p: Plant, *, bounds: tuple[float, float] = (-1e3, 1e3)) -> Design:
             f"local: each control needs its own measurement; found {p.n_u} controls and "
             f"{p.n_y} measurements"
         )
+    if tau is not None and not (np.isfinite(tau) and tau > 0):
+        raise InputError(f"local: tau must be a time constant > 0 s, found {tau!r}")
+    n = p.n_u
 
     def law(kk: float) -> StateSpace:
-        return _controller(
-            p,
-            np.zeros((0, 0)),
-            np.zeros((0, p.n_y)),
-            np.zeros((p.n_u, 0)),
-            -kk * np.eye(p.n_u),
-            "local",
-        )
+        if tau is None:
+            return static_law(p, kk * np.eye(n), "local")
+        eye = np.eye(n)
+        return _controller(p, -eye / tau, eye / tau, kk * eye, np.zeros((n, n)), "local")
+
+    if gain is not None:
+        if not np.isfinite(gain):
+            raise InputError(f"local: gain must be a finite number, found {gain!r}")
+        return _design(p, law(float(gain)), "local", gain=float(gain), tau=tau)
 
     def cost(kk: float) -> float:
-        cl = closed_loop(p, law(kk))
-        if np.max(np.linalg.eigvals(cl.A).real) >= 0 or np.any(cl.D):
-            return 1e300
-        return h2_norm(cl)
+        # the turbulence's norm: white measurement noise through a static gain has
+        # an infinite one, which would leave k = 0 the only finite choice
+        h = _h2_disturbance(closed_loop(p, law(kk)), p.n_w)
+        return h if np.isfinite(h) else 1e300
 
     # a coarse log-spaced scan (both signs) finds the basin, a bounded search its floor
     lo, hi = bounds
     scan = np.concatenate(
-        [-np.logspace(-3, np.log10(-lo), 40)[::-1], [0.0], np.logspace(-3, np.log10(hi), 40)]
+        [-np.logspace(-3, np.log10(-lo), 20)[::-1], [0.0], np.logspace(-3, np.log10(hi), 20)]
     )
     costs = np.array([cost(kk) for kk in scan])
     i = int(np.argmin(costs))
     if not np.isfinite(costs[i]) or costs[i] >= 1e300:
         raise ModelError("local: no gain of the scan stabilises the plant")
     a, b = scan[max(i - 1, 0)], scan[min(i + 1, scan.size - 1)]
-    best = minimize_scalar(cost, bounds=(a, b), method="bounded", options={"xatol": 1e-10})
+    best = minimize_scalar(
+        cost, bounds=(a, b), method="bounded", options={"xatol": 1e-6 * max(abs(a), abs(b))}
+    )
     kk = float(best.x) if best.fun <= costs[i] else float(scan[i])
-    return _design(p, law(kk), "local", gain=kk)
+    return _design(p, law(kk), "local", gain=kk, tau=tau)

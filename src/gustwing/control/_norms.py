@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["h2_norm", "h2_norm_frequency", "h2_norm_impulse", "hinf_norm"]
+__all__ = ["h2_norm", "h2_norm_frequency", "h2_norm_if_stable", "h2_norm_impulse", "hinf_norm"]
 
 
 def _abcd(sys) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -39,6 +39,26 @@ def h2_norm(sys) -> float:
         return float("inf")
     w = solve_continuous_lyapunov(a, -b @ b.T)
     return float(np.sqrt(max(np.trace(c @ w @ c.T), 0.0)))
+
+
+def h2_norm_if_stable(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+    """The H2 norm of ``(a, b, c, 0)``, or ``inf`` if ``a`` is not stable: one real
+    Schur form serves both (its sorted count of right-half-plane eigenvalues, and
+    Bartels and Stewart's triangular Sylvester solve, LAPACK's DTRSYL), half the
+    cost of an eigenvalue check followed by a Lyapunov solve (the tuned local law
+    takes dozens of trials on the 355-state uav)."""
+    from scipy.linalg import schur
+    from scipy.linalg.lapack import dtrsyl
+
+    t, z, unstable = schur(a, output="real", sort="rhp")
+    if unstable:
+        return float("inf")
+    q = z.T @ b
+    y, scale, info = dtrsyl(t, t, -(q @ q.T), trana="N", tranb="T", isgn=1)
+    if info < 0:
+        raise ValueError(f"dtrsyl: argument {-info} is invalid")
+    cz = c @ z
+    return float(np.sqrt(max(np.trace(cz @ (y / scale) @ cz.T), 0.0)))
 
 
 def _gain2(a, b, c, d, w: float) -> float:

@@ -8,14 +8,24 @@ a trim) and the names of its inputs and outputs::
     y     = Cy x + Dyw w + Dyu u + noise * v            measurements
 
 ``w`` the disturbances (unit white noise, or shaped by a forming filter given
-as a state space from white noise to the disturbance), ``v`` unit white
+as a state space from white noise to the disturbance: :func:`turbulence_filter`
+gives the Dryden or von Karman one of a turbulence spec), ``v`` unit white
 measurement noise scaled by ``noise``, ``u`` the controls. The same plant feeds
 LQG (its Riccati weights are ``Cz^T Cz`` and ``effort^2``), H2 and H-infinity
 synthesis (python-control with Slycot) and the tuned local law.
+
+A name with ``*`` is a group: as a disturbance or a control, one channel that
+drives every matching input with the same signal (one gust on every feather,
+all the feathers of a wing commanded together); as a measurement or a
+performance output, the mean of every matching output. States that
+nothing depends on (the uav's earth-frame ``x`` and ``z``: integrals that feed
+back nowhere) are dropped: they would be poles at zero that no controller can
+move, and the closed loop's norms are those of the rest.
 """
 
 from __future__ import annotations
 
+import fnmatch
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,7 +33,7 @@ import numpy as np
 from ..bondgraph import StateSpace
 from ..errors import InputError
 
-__all__ = ["Plant", "plant"]
+__all__ = ["Plant", "plant", "turbulence_filter"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,7 +50,16 @@ class Plant:
     open_loop : StateSpace
         The model it was built from.
     controls, measurements : tuple of str
-        The model's input and output names that a controller drives and reads.
+        The channels' names as given (a group keeps its ``*``).
+    control_map, measurement_map : tuple of tuple of str
+        The model inputs each control drives, the model outputs each
+        measurement averages (one name each unless a group).
+    dropped : tuple of str
+        The model's states left out (nothing depends on them).
+    weights : tuple of float
+        Of the performance outputs (``z_i = weight_i * output_i``).
+    effort : float
+        Of every control.
     """
 
     P: StateSpace
@@ -52,6 +71,11 @@ class Plant:
     open_loop: StateSpace
     controls: tuple[str, ...]
     measurements: tuple[str, ...]
+    control_map: tuple[tuple[str, ...], ...] = ()
+    measurement_map: tuple[tuple[str, ...], ...] = ()
+    dropped: tuple[str, ...] = ()
+    weights: tuple[float, ...] = ()
+    effort: float = 1.0
 
     def blocks(self) -> dict[str, np.ndarray]:
         """``A, B1 = [Bw Bv], B2 = Bu, C1 = Cz, C2 = Cy, D11, D12, D21, D22``."""
@@ -67,6 +91,69 @@ class Plant:
             "D21": P.D[nz:, :nw],
             "D22": P.D[nz:, nw:],
         }
+
+
+def _groups(names: tuple[str, ...], wanted, what: str, model: str) -> list[list[int]]:
+    """One list of indices per wanted name: the name itself, or every match of a
+    pattern with ``*``."""
+    out = []
+    for n in wanted:
+        if "*" in str(n):
+            hits = [i for i, m in enumerate(names) if fnmatch.fnmatchcase(m, str(n))]
+            if not hits:
+                raise InputError(f"{model}: no {what} matches '{n}'")
+            out.append(hits)
+        else:
+            out.append(_index(names, [n], what, model))
+    if not out:
+        raise InputError(f"{model}: give at least one {what} for the design")
+    return out
+
+
+def _live_states(A: np.ndarray, C: np.ndarray) -> np.ndarray:  # noqa: N803
+    """Indices of the states something depends on: a state whose column of ``A``
+    and of ``C`` is zero (an integral that feeds back nowhere) is dead, and so,
+    in turn, is one that only dead states depend on."""
+    live = np.ones(A.shape[0], dtype=bool)
+    while True:
+        used = np.any(A[live][:, live] != 0, axis=0) | np.any(C[:, live] != 0, axis=0)
+        if used.all():
+            return np.flatnonzero(live)
+        live[np.flatnonzero(live)[~used]] = False
+
+
+def turbulence_filter(spec) -> StateSpace:
+    """The forming filter of a turbulence spec (``"dryden:h=50,severity=moderate,V=8"``
+    or a :class:`~gustwing.gusts.Turbulence`) as a state space from unit white
+    noise to the gust velocity [m/s]: the ``forming=`` of :func:`plant`.
+
+    Unit white noise here is the one of the H2 norm and the Gramians, of unit
+    intensity (``E w(t) w(s) = delta(t - s)``, two-sided PSD ``1/(2 pi)`` per
+    rad/s), so the filter is :func:`~gustwing.gusts.forming_filter` (made for
+    unit *one-sided* PSD) times ``sqrt(pi)``: its output's variance is then
+    ``sigma^2``, its H2 norm ``sigma`` (a test)."""
+    import scipy.signal
+
+    from ..gusts import Turbulence, parse_gust
+    from ..gusts._spectra import forming_filter
+
+    turb = parse_gust(spec) if isinstance(spec, str) else spec
+    if not isinstance(turb, Turbulence):
+        raise InputError(f"forming filter: expected a turbulence spec, found {spec!r}")
+    num, den = forming_filter(turb.model, turb.component, turb.sigma, turb.L, turb.V)
+    a, b, c, d = scipy.signal.tf2ss(num, den)
+    c, d = np.sqrt(np.pi) * c, np.sqrt(np.pi) * d
+    n = a.shape[0]
+    return StateSpace(
+        a,
+        b,
+        c,
+        d,
+        tuple(f"x{i + 1}" for i in range(n)),
+        ("white",),
+        ("gust",),
+        name=f"{turb.model} {turb.component} forming filter",
+    )
 
 
 def _index(names: tuple[str, ...], wanted, what: str, model: str) -> list[int]:
@@ -103,7 +190,9 @@ def plant(
     ss : StateSpace
         Linear, or linearised at the operating point.
     disturbances, controls, measurements, performance : sequence of str
-        Input and output names of ``ss``.
+        Input and output names of ``ss``; a disturbance, control, measurement or
+        performance output with ``*`` is a group (see the module; a performance group is the
+        mean of its outputs, as a measurement group is).
     weights : sequence of float, optional
         One per performance output (default 1): ``z_i = weight_i * output_i``.
     effort : float
@@ -116,37 +205,53 @@ def plant(
         every disturbance input (all driven by the same noise: one frozen gust).
     """
     name = ss.name
-    iw = _index(ss.inputs, disturbances, "input", name)
-    iu = _index(ss.inputs, controls, "input", name)
-    iy = _index(ss.outputs, measurements, "output", name)
-    iz = _index(ss.outputs, performance, "output", name)
-    wz = np.ones(len(iz)) if weights is None else np.asarray(weights, dtype=float)
-    if wz.shape != (len(iz),) or not np.all(np.isfinite(wz)):
-        raise InputError(f"{name}: weights must be {len(iz)} finite numbers, found {weights!r}")
+    gw = _groups(ss.inputs, disturbances, "input", name)
+    gu = _groups(ss.inputs, controls, "input", name)
+    gy = _groups(ss.outputs, measurements, "output", name)
+    gz = _groups(ss.outputs, performance, "output", name)
+    wz = np.ones(len(gz)) if weights is None else np.asarray(weights, dtype=float)
+    if wz.shape != (len(gz),) or not np.all(np.isfinite(wz)):
+        raise InputError(f"{name}: weights must be {len(gz)} finite numbers, found {weights!r}")
     for what, v in (("effort", effort), ("noise", noise)):
         if not (np.isfinite(v) and v > 0):
             raise InputError(f"{name}: {what} must be > 0, found {v!r}")
+    # a group control drives its inputs with one signal (a sum of columns), a group
+    # measurement is the mean of its outputs (a mean of rows)
+    Su = np.zeros((len(ss.inputs), len(gu)))  # noqa: N806
+    for j, g in enumerate(gu):
+        Su[g, j] = 1.0
+    My = np.zeros((len(gy), len(ss.outputs)))  # noqa: N806
+    for i, g in enumerate(gy):
+        My[i, g] = 1.0 / len(g)
+    Sw = np.zeros((len(ss.inputs), len(gw)))  # noqa: N806 - a disturbance group: one signal
+    for j, g in enumerate(gw):
+        Sw[g, j] = 1.0
+    Mz = np.zeros((len(gz), len(ss.outputs)))  # noqa: N806 - a performance group: its mean
+    for i, g in enumerate(gz):
+        Mz[i, g] = 1.0 / len(g)
     A, B, C, D = ss.A, ss.B, ss.C, ss.D  # noqa: N806
-    Bw, Bu = B[:, iw], B[:, iu]  # noqa: N806
-    Cz, Cy = wz[:, None] * C[iz], C[iy]  # noqa: N806
-    Dzw, Dzu = wz[:, None] * D[np.ix_(iz, iw)], wz[:, None] * D[np.ix_(iz, iu)]  # noqa: N806
-    Dyw, Dyu = D[np.ix_(iy, iw)], D[np.ix_(iy, iu)]  # noqa: N806
-    states = ss.states
-    w_names = tuple(f"w:{ss.inputs[i]}" for i in iw)
+    live = _live_states(A, np.vstack([Mz @ C, My @ C]))
+    A, B, C = A[np.ix_(live, live)], B[live], C[:, live]  # noqa: N806
+    Bw, Bu = B @ Sw, B @ Su  # noqa: N806
+    Cz, Cy = wz[:, None] * (Mz @ C), My @ C  # noqa: N806
+    Dzw, Dzu = wz[:, None] * (Mz @ D @ Sw), wz[:, None] * (Mz @ D @ Su)  # noqa: N806
+    Dyw, Dyu = My @ D @ Sw, My @ D @ Su  # noqa: N806
+    states = tuple(ss.states[i] for i in live)
+    w_names = tuple(f"w:{n}" for n in disturbances)
     if forming is not None:
         if forming.B.shape[1] != 1 or forming.C.shape[0] != 1:
             raise InputError("forming: one input (white noise) to one output, expected")
         nf = forming.A.shape[0]
-        spread = np.ones((len(iw), 1))  # the one noise drives every disturbance input
+        spread = np.ones((len(gw), 1))  # the one noise drives every disturbance input
         Cf, Df = spread @ forming.C, spread @ forming.D  # noqa: N806
         A = np.block([[A, Bw @ Cf], [np.zeros((nf, A.shape[0])), forming.A]])  # noqa: N806
         Bw_new = np.vstack([Bw @ Df, forming.B])  # noqa: N806
-        Bu = np.vstack([Bu, np.zeros((nf, len(iu)))])  # noqa: N806
+        Bu = np.vstack([Bu, np.zeros((nf, len(gu)))])  # noqa: N806
         Cz, Cy = np.hstack([Cz, Dzw @ Cf]), np.hstack([Cy, Dyw @ Cf])  # noqa: N806
         Dzw, Dyw, Bw = Dzw @ Df, Dyw @ Df, Bw_new  # noqa: N806
         states = states + tuple(f"forming.{s}" for s in forming.states)
         w_names = ("w:white",)
-    nw, nu, nz, ny, nx = Bw.shape[1], len(iu), len(iz), len(iy), A.shape[0]
+    nw, nu, nz, ny, nx = Bw.shape[1], len(gu), len(gz), len(gy), A.shape[0]
     Bfull = np.hstack([Bw, np.zeros((nx, ny)), Bu])  # noqa: N806
     Cfull = np.vstack([Cz, np.zeros((nu, nx)), Cy])  # noqa: N806
     Dfull = np.block(  # noqa: N806
@@ -162,10 +267,10 @@ def plant(
         Cfull,
         Dfull,
         states,
-        w_names + tuple(f"v:{ss.outputs[i]}" for i in iy) + tuple(f"u:{ss.inputs[i]}" for i in iu),
-        tuple(f"z:{ss.outputs[i]}" for i in iz)
-        + tuple(f"z:effort.{ss.inputs[i]}" for i in iu)
-        + tuple(f"y:{ss.outputs[i]}" for i in iy),
+        w_names + tuple(f"v:{n}" for n in measurements) + tuple(f"u:{n}" for n in controls),
+        tuple(f"z:{n}" for n in performance)
+        + tuple(f"z:effort.{n}" for n in controls)
+        + tuple(f"y:{n}" for n in measurements),
         name=f"{name}: generalised plant",
     )
     return Plant(
@@ -176,6 +281,11 @@ def plant(
         nz + nu,
         ny,
         ss,
-        tuple(ss.inputs[i] for i in iu),
-        tuple(ss.outputs[i] for i in iy),
+        tuple(str(n) for n in controls),
+        tuple(str(n) for n in measurements),
+        tuple(tuple(ss.inputs[i] for i in g) for g in gu),
+        tuple(tuple(ss.outputs[i] for i in g) for g in gy),
+        tuple(s for i, s in enumerate(ss.states) if i not in set(live.tolist())),
+        tuple(float(v) for v in wz),
+        float(effort),
     )

@@ -215,3 +215,30 @@ def wingbeat_figure(study) -> Figure:
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
+
+
+def control_figure(study) -> Figure:
+    """Each controller's stationary RMS change against the passive feathers, and the
+    nonlinear uav's load factor through the 1-cosine gust."""
+    from ._control import NAMES
+
+    fig = _figure(10.0, 4.2)
+    ax1, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    rows = [r for r in study.rows if r.key != "passive"]
+    x = np.arange(len(rows))
+    for j, (what, label) in enumerate((("nz", "load factor"), ("M_root_left", "root moment"))):
+        ax1.bar(x + 0.4 * (j - 0.5), [study.change(r.key, what) for r in rows], 0.4, label=label)
+    ax1.axhline(0.0, color="k", lw=0.6)
+    ax1.set_xticks(x, [NAMES[r.key] for r in rows], rotation=25, ha="right", fontsize=8)
+    ax1.set_ylabel("RMS in turbulence, change [%]")
+    ax1.legend(fontsize=8)
+    ax1.grid(True, axis="y", alpha=0.3)
+    for r in study.rows:
+        ax2.plot(r.t, r.nz_t, lw=1.0, label=NAMES[r.key])
+    ax2.set_xlabel("time [s]")
+    ax2.set_ylabel("load factor nz (nonlinear uav)")
+    ax2.set_title("1-cosine gust, H = 12.5 c, 1 m/s", fontsize=9)
+    ax2.legend(fontsize=7)
+    ax2.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig

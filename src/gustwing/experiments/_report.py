@@ -161,6 +161,7 @@ def report_markdown(
     physical=(),
     flight=None,
     intermittent=None,
+    control=None,
 ) -> str:
     """The report as Markdown (figures referenced by file name)."""
     env = envelope()
@@ -230,7 +231,7 @@ def report_markdown(
             "|" + "---|" * len(_PHYS_HEAD),
         ]
         lines += ["| " + " | ".join(r) + " |" for r in physical_table(physical)]
-    for section in (flight, intermittent):
+    for section in (flight, intermittent, control):
         if section is not None:
             lines += ["", *section.markdown()]
     lines += ["", "## What the model does differently from the paper", ""]
@@ -287,6 +288,7 @@ def report_html(
     physical=(),
     flight=None,
     intermittent=None,
+    control=None,
 ) -> str:
     """One self-contained HTML page: the same content, PNG figures embedded as data URIs."""
     esc = html.escape
@@ -326,7 +328,7 @@ def report_html(
         f"<h2>The physical envelope</h2><p>Gust angles atan(w/V) from {env['min']:.1f} to "
         f"{env['max']:.1f} degrees for 15-35 m/s gusts at 5-10 m/s: deep stall.</p>",
     ]
-    for section in (flight, intermittent):
+    for section in (flight, intermittent, control):
         if section is not None:
             parts.append(_markdown_html(section.markdown()))
     parts += ["<h2>What the model does differently</h2><ul>"]

@@ -16,6 +16,7 @@ from ..models import ParameterSet, builtin, default_parameters
 from . import _figures as figs
 from ._calibrate import Calibration, calibrate
 from ._compare import Row, compare
+from ._control import ControlStudy, control_study
 from ._flight import FlightStudy, flight_study
 from ._intermittent import IntermittentStudy, intermittent_study
 from ._paper import FEATHER_CASES
@@ -48,6 +49,10 @@ INTERMITTENT_FIGURES = (
     ("flight_intermittent", "Intermittent flight: flap 3 s, glide 3 s, GMS gated, free, latched"),
     ("flight_wingbeat", "One wing beat of the flapping UAV: flap angle, lift and thrust"),
 )
+CONTROL_FIGURE = (
+    "flight_controllers",
+    "Designed controllers and the paper's local law on the gliding UAV",
+)
 
 
 @dataclass(frozen=True)
@@ -62,6 +67,7 @@ class Reproduction:
     params: ParameterSet
     files: tuple[Path, ...]
     elapsed: float
+    control: ControlStudy | None = None
 
     def to_dict(self) -> list[dict]:
         """The comparison as JSON-ready rows."""
@@ -116,7 +122,10 @@ def reproduce(
         Print one line per step on stderr, or call this with each step's name.
     flight : bool
         Also fly the UAV through gusts and turbulence with and without GMS (see
-        :mod:`gustwing.experiments._flight`; about two minutes).
+        :mod:`gustwing.experiments._flight`; about two minutes), flap and glide
+        (:mod:`~gustwing.experiments._intermittent`) and compare the designed
+        controllers with the paper's local law
+        (:mod:`~gustwing.experiments._control`; about a minute and a half).
     flights : int
         Turbulent flights per configuration in its Monte Carlo.
     """
@@ -124,7 +133,7 @@ def reproduce(
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     step = (
-        progress if callable(progress) else _Progress(18 if flight else 10, enabled=bool(progress))
+        progress if callable(progress) else _Progress(35 if flight else 10, enabled=bool(progress))
     )
     ps = params or default_parameters()
     cal = None
@@ -180,7 +189,7 @@ def reproduce(
         cols += [r.z, r.force]
         head += [f"z_{tag}", f"force_{tag}"]
     files.append(_csv(folder / "physical_loads.csv", head, cols))
-    study = inter = None
+    study = inter = ctrl = None
     figures = list(FIGURES)
     if flight:
         study = flight_study(ps, folder, flights=flights, step=step)
@@ -196,6 +205,10 @@ def reproduce(
             files += figs.save_figure(fig, folder, stem)
         files.append(inter.to_csv(folder / f"{INTERMITTENT_FIGURES[0][0]}.csv"))
         figures += INTERMITTENT_FIGURES
+        ctrl = control_study(ps, step=step)
+        files += figs.save_figure(figs.control_figure(ctrl), folder, CONTROL_FIGURE[0])
+        files.append(ctrl.to_csv(folder / f"{CONTROL_FIGURE[0]}.csv"))
+        figures.append(CONTROL_FIGURE)
     step("counting the states of the models")
     n_states = {n: len(builtin(n, ps).build().states) for n in ("feather", "gms", "wing-gms")}
     step("comparing with the paper")
@@ -215,16 +228,25 @@ def reproduce(
         }
     elapsed = time.perf_counter() - t0
     atomic_write_text(
-        folder / "report.md", report_markdown(rows, calib, figures, elapsed, phys, study, inter)
+        folder / "report.md",
+        report_markdown(rows, calib, figures, elapsed, phys, study, inter, ctrl),
     )
     atomic_write_text(
         folder / "report.html",
-        report_html(rows, calib, figures, folder, elapsed, phys, study, inter),
+        report_html(rows, calib, figures, folder, elapsed, phys, study, inter, ctrl),
     )
     files += [folder / "report.md", folder / "report.html"]
     if cal:
         files.append(folder / "calibration.toml")
     step(f"done: {folder / 'report.html'}")
     return Reproduction(
-        tuple(rows), tuple(phys), study, inter, cal, ps, tuple(files), time.perf_counter() - t0
+        tuple(rows),
+        tuple(phys),
+        study,
+        inter,
+        cal,
+        ps,
+        tuple(files),
+        time.perf_counter() - t0,
+        ctrl,
     )

@@ -188,6 +188,7 @@ FEATHER_OUTPUTS = {
     "V_pzt": ("P.e", "V", "PZT voltage"),
     "F_aero": ("Raero.e", "N", "aerodynamic force of the gust on the flap"),
     "i_coil": ("coil.f", "A", "voice-coil current"),
+    "V_ctl": ("Fc.e", "V", "filtered PZT voltage: what the local controller reads"),
 }
 
 
@@ -233,7 +234,8 @@ def feather(
         factor, ``Raero``), so the flap opens under
         ``c (w - w_activation)`` while the wing still carries ``c w``).
         Outputs ``F_flap`` [N], ``v_flap`` [m/s], ``theta`` [rad], ``V_pzt`` [V],
-        ``F_aero`` [N], ``i_coil`` [A].
+        ``F_aero`` [N], ``i_coil`` [A], ``V_ctl`` [V] (the filtered voltage the
+        local controller reads).
     """
     ps = params or default_parameters()
     ps.require(FEATHER_PARAMETERS, "feather")

@@ -1,0 +1,128 @@
+"""``gustwing design`` with every controller kind on wing-gms and uav, and
+``gustwing simulate --controller``: the files written, the loop closed, and one
+error line for each mistake."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from gustwing.cli import main
+
+FEATHER = ["feather", "--set", "K_ctl=0", "--disturbance", "gust", "--control", "i_cmd"]
+FEATHER += ["--measure", "V_pzt", "--output", "theta", "--noise", "0.01"]
+
+
+def _uav(kind: str) -> list[str]:
+    argv = ["uav", "--set", "K_ctl=0", "--controller", kind, "--effort", "0.1"]
+    argv += ["--disturbance", "wing.gust", "--disturbance", "tail.gust"]
+    argv += ["--disturbance", "wing_*.feather*.gust", "--noise", "0.01"]
+    argv += ["--output", "nz", "--output", "M_root_left", "--weight", "1", "--weight", "0.2"]
+    argv += ["--turbulence", "dryden:component=w,h=50,severity=moderate,V=8"]
+    if kind == "local":
+        for side in ("left", "right"):
+            for i in range(1, 17):
+                f = f"wing_{side}.feather{i}"
+                argv += ["--control", f"{f}.i_cmd", "--measure", f"{f}.V_ctl"]
+        return argv
+    argv += ["--control", "wing_left.feather*.i_cmd", "--control", "wing_right.feather*.i_cmd"]
+    argv += ["--measure", "wing_left.feather*.V_pzt", "--measure", "wing_right.feather*.V_pzt"]
+    return [*argv, "--measure", "nz", "--measure", "q", "--order", "30"]
+
+
+def _wing_gms(kind: str) -> list[str]:
+    argv = ["wing-gms", "--set", "K_ctl=0", "--controller", kind, "--disturbance", "gust"]
+    for i in range(1, 17):
+        argv += ["--control", f"feather{i}.i_cmd", "--measure", f"feather{i}.V_ctl"]
+    argv += ["--output", "z", "--noise", "0.01"]
+    return argv if kind == "local" else [*argv, "--order", "20"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["wing-gms", "uav"])
+@pytest.mark.parametrize("kind", ["local", "lqg", "h2", "hinf"])
+def test_every_kind_designs_on_the_wing_and_the_uav(model, kind, tmp_path, capsys) -> None:
+    argv = (_uav if model == "uav" else _wing_gms)(kind)
+    assert main(["design", *argv, "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"{kind}: ") and "disk margin" in out
+    for name in ("design.json", "controller.json", "comparison.csv", "design.png"):
+        assert (tmp_path / name).stat().st_size > 100, name
+    rec = json.loads((tmp_path / "design.json").read_text())
+    a = np.array(rec["closed_loop"]["A"])
+    assert np.max(np.linalg.eigvals(a).real) < 0  # it stabilises
+    assert rec["parameters"] == {"K_ctl": 0.0} and rec["margins"]
+    rows = list(csv.reader((tmp_path / "comparison.csv").open()))
+    assert rows[0] == ["output", "rms_open", "rms_closed", "change_percent"]
+    if model == "uav":
+        assert rec["model"]["dropped_states"] == ["body.z.q", "body.x.q"]
+    if model == "uav" and kind != "local":
+        # the trim's load factor (cos gamma) is what the controller reads about
+        assert rec["operating_point"]["measurements"]["nz"] == pytest.approx(0.997, abs=1e-3)
+
+
+def test_simulate_closes_the_loop_and_says_what_the_coils_did(tmp_path, capsys) -> None:
+    d = tmp_path / "lqg"
+    assert main(["design", *FEATHER, "--controller", "lqg", "--out", str(d)]) == 0
+    capsys.readouterr()
+    out = tmp_path / "sim.csv"
+    argv = ["simulate", "feather", "--set", "K_ctl=0", "--controller", str(d / "design.json")]
+    argv += ["--input", "gust=step:25", "--input", "F_link=0", "--input", "F_latch=0"]
+    argv += ["--t-end", "0.2", "--dt", "0.001", "--out", str(out)]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "controller lqg: current limit 0.75 A" in err
+    head = out.read_text().splitlines()[0].split(",")
+    assert "controller.i_cmd.applied" in head and "controller.lqg1" in head
+    # the same without limits says so
+    assert main([*argv, "--no-limits"]) == 0
+    assert "unlimited" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "extra, words",
+    [
+        (["--set", "K_ctl=0.05"], "designed with K_ctl = 0"),
+        (["--set", "K_ctl=0", "--input", "i_cmd=0"], "driven by the controller"),
+    ],
+)
+def test_simulate_controller_mistakes_are_one_line(extra, words, tmp_path, capsys) -> None:
+    d = tmp_path / "lqg"
+    assert main(["design", *FEATHER, "--controller", "lqg", "--out", str(d)]) == 0
+    capsys.readouterr()
+    argv = ["simulate", "feather", *extra, "--controller", str(d / "design.json")]
+    argv += ["--input", "gust=step:1", "--input", "F_link=0", "--input", "F_latch=0"]
+    argv += ["--t-end", "0.1", "--dt", "0.01", "--out", str(tmp_path / "x.csv")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error:") and words in err
+    assert not (tmp_path / "x.csv").exists()
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--controller", "h2", "--gain", "0.1"], "--gain applies to --controller local"),
+        (["--controller", "local", "--order", "3"], "--order applies"),
+        (["--controller", "lqg", "--weight", "1", "--weight", "2"], "one per --output"),
+        (["--controller", "lqg", "--turbulence", "step:1"], "turbulence"),
+    ],
+)
+def test_design_mistakes_are_one_line(argv, words, tmp_path, capsys) -> None:
+    assert main(["design", *FEATHER, *argv, "--out", str(tmp_path / "d")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error:") and words in err
+
+
+def test_a_file_that_is_not_a_design_is_one_line(tmp_path, capsys) -> None:
+    bad = tmp_path / "x.json"
+    bad.write_text("[1, 2]")
+    argv = ["simulate", "feather", "--controller", str(bad), "--input", "gust=0"]
+    argv += ["--input", "F_link=0", "--input", "F_latch=0", "--input", "i_cmd=0"]
+    argv += ["--t-end", "0.1", "--dt", "0.01", "--out", str(tmp_path / "x.csv")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "expected a JSON object" in err
