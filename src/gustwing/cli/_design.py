@@ -68,8 +68,7 @@ def _linearised(args, model):
     (empty: the record's operating point is zero)."""
     import sys
 
-    import numpy as np
-
+    from ..control._loop import outputs_at
     from ._flight import trim_of
     from ._main import _floats, _statespace
 
@@ -78,19 +77,16 @@ def _linearised(args, model):
     if tr is None:
         if not at or model.is_linear:
             return _statespace(model, at), {}, {}
-        x = np.array([at.get(n, 0.0) for n in model.states])
-        u = np.array([at.get(n, 0.0) for n in model.inputs])
-        outs = dict(zip(model.output_names, map(float, model.output(0.0, x, u)), strict=True))
-        return _statespace(model, at), outs, {n: at[n] for n in model.inputs if n in at}
+        ss = _statespace(model, at)  # checks the names first
+        x0 = {n: at.get(n, 0.0) for n in model.states}
+        u0 = {n: at[n] for n in model.inputs if n in at}
+        return ss, outputs_at(model, x0, u0), u0
     print(
         f"{model.name}: linearised at the trim (V = {tr.V:.4g} m/s); states and "
         "inputs in deviations from it",
         file=sys.stderr,
     )
-    x = np.array([tr.state[n] for n in model.states])
-    u = np.array([tr.inputs.get(n, 0.0) for n in model.inputs])
-    y = model.output(0.0, x, u)
-    outs = dict(zip(model.output_names, map(float, y), strict=True))
+    outs = outputs_at(model, tr.state, tr.inputs)
     return model.linearize(dict(tr.state), dict(tr.inputs)), outs, dict(tr.inputs)
 
 
@@ -167,16 +163,11 @@ def close_loop(args, model, inputs: dict, given: set[str]):
     drives, and a function of the result giving the lines that say what the
     actuators did."""
     from ..control import actuator_limits, controlled, load_design, saturation_statistics
+    from ..control._loop import check_parameters
     from ._main import _start_params
 
     rec = load_design(args.controller)
-    for name, value in (rec.get("parameters") or {}).items():
-        have = getattr(model, "parameters", {}).get(name)
-        if have is not None and not math.isclose(float(have.value), float(value), abs_tol=1e-15):
-            raise InputError(
-                f"--controller {args.controller}: designed with {name} = {value:g}; this model "
-                f"has {name} = {float(have.value):g} (give --set {name}={value:g})"
-            )
+    check_parameters(rec, model, f"--controller {args.controller}")
     limits = None if args.no_limits else actuator_limits(_start_params(args))
     system = controlled(model, rec, limits=limits)
     driven = [n for n in model.inputs if n not in system.inputs]
