@@ -458,3 +458,57 @@ def test_a_batch_keeps_the_rows_before_a_failure(tmp_path):
     assert [r["case_id"] for r in rows] == [c.case_id for c in good]  # all before the failure
     assert failed is not None and dict(failed[0].parameters)["C_pzt"] == 0.0
     assert "Cp" in str(failed[1])
+
+
+def test_a_designed_controller_rides_in_every_case(tmp_path):
+    """``controller = "design.json"``: each case is the model with the loop closed,
+    its coils limited by that case's i_max; a row equals the direct simulation."""
+    from gustwing.control import actuator_limits, controlled, design_record, lqg, plant
+
+    ps = load_parameters([], {"K_ctl": 0.0})
+    m0 = builtin("feather", ps).build()
+    p = plant(
+        m0.statespace(),
+        disturbances=["gust"],
+        controls=["i_cmd"],
+        measurements=["V_pzt"],
+        performance=["theta"],
+        noise=1e-2,
+    )
+    rec = design_record(p, lqg(p))
+    rec["parameters"] = {"K_ctl": 0.0}
+    (tmp_path / "lqg.json").write_text(json.dumps(rec))
+    spec = """
+    model = "feather"
+    controller = "lqg.json"
+    t_end = 0.2
+    dt = 0.001
+
+    [parameters]
+    K_ctl = 0.0
+    i_max = [0.005, 1.0]
+
+    [inputs]
+    gust = "step:25"
+    "*" = 0
+
+    [outputs]
+    names = ["theta", "controller.i_cmd.applied"]
+    """
+    out = tmp_path / "run"
+    res = run_sweep(write(tmp_path, spec), out, n_workers=1, progress=io.StringIO())
+    assert res.complete and res.total == 2
+    rows = pq.read_table(out / "results.parquet").to_pylist()
+    for row in rows:
+        cps = load_parameters([], {"K_ctl": 0.0, "i_max": row["i_max"]})
+        lim = actuator_limits(cps)
+        assert row["controller.i_cmd.applied:peak"] <= lim.current * (1 + 1e-12)
+        cl = controlled(builtin("feather", cps).build(), rec, limits=lim)
+        ins = {"gust": "step:25", "F_link": 0.0, "F_latch": 0.0}
+        direct = simulate(cl, ins, t_end=0.2, dt=0.001)
+        assert row["theta:peak"] == pytest.approx(np.max(np.abs(direct["theta"])), rel=1e-9)
+    small, large = sorted(rows, key=lambda r: r["i_max"])
+    assert small["controller.i_cmd.applied:peak"] == pytest.approx(0.005, rel=1e-9)
+    assert large["theta:peak"] != pytest.approx(small["theta:peak"], rel=1e-3)
+    with pytest.raises(InputError, match="controller: lqg.json: designed with K_ctl = 0"):
+        load_spec(write(tmp_path, spec.replace("K_ctl = 0.0", "K_ctl = 0.05"), "bad.toml"))

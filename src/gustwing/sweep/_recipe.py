@@ -42,6 +42,10 @@ class Recipe:
         the GMS's gating (see :func:`gustwing.flight.drive_start`).
     rtol, atol : float
         The solver's tolerances (those of :func:`gustwing.simulate.simulate` by default).
+    controller : str
+        A designed controller closed around the model in every case, as JSON (the
+        loop's part of a ``design.json``: :func:`gustwing.control._loop.loop_part`),
+        its coils limited by the case's ``i_max`` and ``F_max``; empty: none.
     """
 
     model: str
@@ -60,6 +64,7 @@ class Recipe:
     gating: str = "gated"
     rtol: float = 1e-8
     atol: float = 1e-10
+    controller: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """The recipe as plain JSON-able data (what ``sweep.json`` records)."""
@@ -84,6 +89,7 @@ class Recipe:
             # only when set: the fingerprints of earlier sweeps stay what they were
             **({"schedule": self.schedule} if self.schedule else {}),
             **({"gating": self.gating} if self.gating != "gated" else {}),
+            **({"controller": json.loads(self.controller)} if self.controller else {}),
         }
 
     @property

@@ -48,6 +48,7 @@ _TOP = (
     "atol",
     "schedule",
     "gating",
+    "controller",
     "outputs",
 )
 
@@ -225,6 +226,7 @@ def _parse(data, source, base_dir, extra_files, set_values, option_overrides) ->
         key = "options" if opts and any(k in str(err) for k in opts) else "model"
         raise _fail(key, f"'{model}' does not build: {err}") from None
 
+    controller, built = _controller(data, base_dir, built, ps)
     b = BUILTINS[model]
     inputs, seeds = _inputs(data, tuple(built.inputs), b.trimmed, b.trim_inputs)
     outs = _outputs(data, tuple(built.output_names))
@@ -263,6 +265,7 @@ def _parse(data, source, base_dir, extra_files, set_values, option_overrides) ->
         atol=atol,
         schedule=schedule,
         gating=gating,
+        controller=controller,
         peak=outs["peak"],
         rms=outs["rms"],
         exceed=outs["exceed"],
@@ -369,6 +372,29 @@ def _distribution(key: str, value: Mapping) -> tuple[str, dict[str, float]]:
                 f"std = {args['std']!r}); widen it",
             )
     return kind, args
+
+
+def _controller(data: Mapping[str, Any], base_dir: Path, built, ps) -> tuple[str, Any]:
+    """The ``controller`` key (a ``design.json`` from ``gustwing design``, relative to
+    the spec's folder): the loop's part as JSON text, and the model with it closed."""
+    if "controller" not in data:
+        return "", built
+    value = data["controller"]
+    if not isinstance(value, str):
+        raise _fail("controller", f"expected a design.json file name, found {_what(value)}")
+    import json
+
+    from ..control import actuator_limits, controlled, load_design
+    from ..control._loop import check_parameters, loop_part
+
+    path = Path(value) if Path(value).is_absolute() else base_dir / value
+    try:
+        rec = load_design(path)
+        check_parameters(rec, built, value)
+        joined = controlled(built, rec, limits=actuator_limits(ps))
+    except GustwingError as err:
+        raise _fail("controller", err.detail) from None
+    return json.dumps(loop_part(rec), sort_keys=True), joined
 
 
 def _drive(data: Mapping[str, Any], built, ps, grid: Mapping[str, Any]) -> tuple[str, str]:

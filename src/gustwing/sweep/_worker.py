@@ -14,15 +14,31 @@ from ._recipe import SEED, Recipe, SweepSpec, _substitute, exceed_column
 
 
 @lru_cache(maxsize=16)
-def _system(model: str, options: tuple, params: tuple) -> tuple[Any, dict[str, float], Any]:
+def _system(
+    model: str, options: tuple, params: tuple, controller: str = ""
+) -> tuple[Any, dict[str, float], Any]:
     """The system to simulate for one parameter set, its constant sources, and its
-    trim (None unless the built-in starts from one): cached per worker process."""
+    trim (None unless the built-in starts from one): cached per worker process.
+    With a ``controller`` (a design's JSON) the system is the model with it closed
+    around, its coils limited by this parameter set's ``i_max`` and ``F_max``."""
     from ..models import BUILTINS, builtin
     from ..models._params import default_parameters
 
     # a parameter file only overrides defaults, so ``params`` names no others
     ps = default_parameters().updated(dict(params), source="sweep")
     built = builtin(model, ps, **dict(options)).build()
+    if controller:
+        import json
+
+        from ..control import actuator_limits, controlled
+
+        joined = controlled(built, json.loads(controller), limits=actuator_limits(ps))
+        tr = None
+        if BUILTINS[model].trimmed:
+            from ..flight import trim
+
+            tr = trim(built)
+        return joined, {}, tr  # a Model binds its constant sources itself
     if built.is_linear:
         return built.statespace(), dict(built.fixed_inputs), None
     if BUILTINS[model].trimmed:
@@ -72,7 +88,9 @@ def run_case(recipe: Recipe, case: Case) -> dict[str, Any]:
     start = time.perf_counter()
     params = dict(recipe.base)
     params.update(case.parameters)
-    system, fixed, tr = _system(recipe.model, recipe.options, tuple(sorted(params.items())))
+    system, fixed, tr = _system(
+        recipe.model, recipe.options, tuple(sorted(params.items())), recipe.controller
+    )
     inputs = _signals(recipe, case.seed)
     inputs.update({n: Constant(float(v)) for n, v in fixed.items()})
     x0 = None
@@ -82,7 +100,7 @@ def run_case(recipe: Recipe, case: Case) -> dict[str, Any]:
         # from the trim; each gust input meets the frozen gust at its own place
         x0 = dict(tr.state)
         held = {n for n, v in recipe.inputs if v == TRIM}
-        inputs.update({n: Constant(tr.inputs[n]) for n in held})
+        inputs.update({n: Constant(tr.inputs[n]) for n in held if n in system.inputs})
         for n, tau in penetration_delays(system.inputs, system.parameters, tr.V).items():
             if tau and n not in held:
                 inputs[n] = delayed(inputs[n], tau)
