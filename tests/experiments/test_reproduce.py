@@ -160,8 +160,9 @@ def test_step_characteristics_agree_with_python_control(results):
 
 def test_report_html_is_self_contained(results):
     html = (results / "report.html").read_text()
-    # and the flight figures: the glide's, intermittent flight's and the wing beat's
-    assert html.count("data:image/png;base64,") == len(FIGURES) + 3
+    # and the flight figures: the glide's, intermittent flight's, the wing beat's and
+    # the controllers'
+    assert html.count("data:image/png;base64,") == len(FIGURES) + 4
     assert "src='http" not in html and 'src="http' not in html
 
 
@@ -209,3 +210,29 @@ def test_report_renders_in_a_browser(results):
     assert loaded and all(loaded) and len(loaded) == len(FIGURES) + 3
     assert errors == []
     assert (results / "report_screenshot.png").stat().st_size > 10_000
+
+
+def test_the_report_compares_the_controllers(results):
+    """The controllers' section: six rows in each table, the paper's law at the
+    calibrated gain, and LQG equal to H2 (the separation principle: the same
+    H2-optimal controller two ways, on the same truncation)."""
+    from gustwing.experiments._reproduce import CONTROL_FIGURE
+
+    for ext in ("png", "svg", "csv"):
+        assert (results / f"{CONTROL_FIGURE[0]}.{ext}").stat().st_size > 100
+    md = (results / "report.md").read_text()
+    section = md.split("## Designed controllers against the paper's local law")[1]
+    section = section.split("\n## ")[0]
+    rows = [r for r in section.splitlines() if r.startswith("| ") and "---" not in r]
+    names = ("passive", "paper's local law", "local, tuned", "LQG", "H2", "H-infinity")
+    for name in names:
+        assert sum(r.startswith(f"| {name}") for r in rows) == 2, name
+    k_ctl = load_parameters([results / "calibration.toml"])["K_ctl"]
+    paper = next(r for r in rows if r.startswith("| paper's local law"))  # the first table
+    assert paper.split("|")[3].strip() == f"{k_ctl:.4g}"
+    # the first table is the linear loop's (stationary and Monte Carlo): the two agree
+    # to 1e-8, far below its printed digits; the nonlinear runs of the second differ
+    # by CVODES' rtol 1e-5 in another state basis, so that table is not compared
+    lqg = next(r for r in rows if r.startswith("| LQG")).split("|")[2:]
+    h2 = next(r for r in rows if r.startswith("| H2")).split("|")[2:]
+    assert lqg == h2

@@ -258,16 +258,9 @@ def _designs(ss, ps, forming, step) -> dict:
 
 
 def _zero(p):
-    from ..control._design import _controller
+    from ..control._design import static_law
 
-    return _controller(
-        p,
-        np.zeros((0, 0)),
-        np.zeros((0, p.n_y)),
-        np.zeros((p.n_u, 0)),
-        np.zeros((p.n_u, p.n_y)),
-        "none",
-    )
+    return static_law(p, np.zeros((p.n_u, p.n_y)), "none")
 
 
 def _stationary(p, k) -> dict[str, float]:
@@ -389,6 +382,7 @@ def _robustness(ps, designs: dict, forming, step) -> dict[str, dict[str, float]]
 def control_study(ps, *, step=None) -> ControlStudy:
     """The comparison on the gliding uav (see the module)."""
     from ..control import actuator_limits, design_record, turbulence_filter
+    from ..control._loop import outputs_at
     from ..flight import trim
     from ..models import builtin
 
@@ -401,9 +395,7 @@ def control_study(ps, *, step=None) -> ControlStudy:
     forming = turbulence_filter(TURBULENCE)
     limits = actuator_limits(ps)
     designs = _designs(ss, ps, forming, step)
-    x = np.array([tr.state[n] for n in model.states])
-    u = np.array([tr.inputs.get(n, 0.0) for n in model.inputs])
-    y_op = dict(zip(model.output_names, model.output(0.0, x, u), strict=True))
+    y_op = outputs_at(model, tr.state, tr.inputs)
     robust = _robustness(ps, designs, forming, step)
     rows = []
     for key, (p, d) in designs.items():
