@@ -20,10 +20,17 @@ def test_readme_has_examples_of_every_command():
     assert {"statespace", "equations", "simulate", "analyze", "draw"} <= used
 
 
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    """One folder for every command, in the README's order: a command may read what
+    an earlier one wrote (simulate --controller the design's design.json)."""
+    return tmp_path_factory.mktemp("results")
+
+
 @pytest.mark.parametrize("command", COMMANDS)
-def test_readme_command_runs(command, tmp_path, monkeypatch, capsys):
+def test_readme_command_runs(command, results, monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
-    argv = [a.replace("results/", f"{tmp_path}/") for a in shlex.split(command)]
+    argv = [a.replace("results/", f"{results}/") for a in shlex.split(command)]
     rc = main(argv)
     out, err = capsys.readouterr()
     assert rc == 0, err

@@ -57,6 +57,7 @@ def test_every_kind_designs_on_the_wing_and_the_uav(model, kind, tmp_path, capsy
     assert rec["parameters"] == {"K_ctl": 0.0} and rec["margins"]
     rows = list(csv.reader((tmp_path / "comparison.csv").open()))
     assert rows[0] == ["output", "rms_open", "rms_closed", "change_percent"]
+    assert all(0 < float(r[2]) < float("inf") for r in rows[1:])  # a stable closed loop
     if model == "uav":
         assert rec["model"]["dropped_states"] == ["body.z.q", "body.x.q"]
     if model == "uav" and kind != "local":
@@ -80,6 +81,15 @@ def test_simulate_closes_the_loop_and_says_what_the_coils_did(tmp_path, capsys) 
     # the same without limits says so
     assert main([*argv, "--no-limits"]) == 0
     assert "unlimited" in capsys.readouterr().err
+    # a coil limited to 1 mA sits at it for most of the run, and the CSV shows it
+    assert main([*argv, "--set", "i_max=0.001"]) == 0
+    err = capsys.readouterr().err
+    share = float(err.split("i_cmd: at the limit ")[1].split(" %")[0])
+    assert 50 < share <= 100, err
+    with out.open() as fh:
+        rows = list(csv.DictReader(fh))
+    applied = np.array([float(r["controller.i_cmd.applied"]) for r in rows])
+    assert np.max(np.abs(applied)) == pytest.approx(0.001, rel=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -126,3 +136,20 @@ def test_a_file_that_is_not_a_design_is_one_line(tmp_path, capsys) -> None:
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "expected a JSON object" in err
+
+
+def test_the_comparison_table_is_the_open_loop_gramian_s(tmp_path, capsys) -> None:
+    """comparison.csv's open-loop RMS of the flap angle under unit white gust noise is
+    sqrt(C W C^T) of the feather itself (K_ctl = 0), W its Gramian (SciPy)."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    from gustwing.models import builtin, default_parameters
+
+    assert main(["design", *FEATHER, "--controller", "h2", "--out", str(tmp_path)]) == 0
+    rows = list(csv.reader((tmp_path / "comparison.csv").open()))
+    ss = builtin("feather", default_parameters().updated({"K_ctl": 0.0})).build().statespace()
+    b = ss.B[:, [ss.inputs.index("gust")]]
+    c = ss.C[ss.outputs.index("theta")]
+    want = float(np.sqrt(c @ solve_continuous_lyapunov(ss.A, -b @ b.T) @ c))
+    assert rows[1][0] == "theta" and float(rows[1][1]) == pytest.approx(want, rel=1e-9)
+    assert float(rows[1][2]) < float(rows[1][1])  # the loop lowers it

@@ -92,14 +92,15 @@ def test_unlimited_the_joined_system_is_the_linear_closed_loop(open_feather) -> 
 
 
 def _integral_loop(anti_windup: bool, limit: float, ki: float = 2.0):
-    """dx/dt = -x + u + w, y = x; the controller dxk/dt = y, u = -ki xk."""
+    """dx/dt = -x + u + w, y = x; the controller dxk/dt = y, u = -ki xk (u named as a
+    coil's command: the limit applies to ``i_cmd`` channels)."""
     g = StateSpace(
         np.array([[-1.0]]),
         np.array([[1.0, 1.0]]),
         np.array([[1.0]]),
         np.zeros((1, 2)),
         ("x",),
-        ("u", "w"),
+        ("i_cmd", "w"),
         ("y",),
         name="first order",
     )
@@ -110,13 +111,13 @@ def _integral_loop(anti_windup: bool, limit: float, ki: float = 2.0):
         np.zeros((1, 1)),
         ("xi",),
         ("y",),
-        ("u",),
+        ("i_cmd",),
         name="integral",
     )
     rec = {
         "kind": "integral",
         "controller": k.to_dict(),
-        "model": {"controls": {"u": ["u"]}, "measurements": {"y": ["y"]}},
+        "model": {"controls": {"i_cmd": ["i_cmd"]}, "measurements": {"y": ["y"]}},
     }
     lim = ActuatorLimits(limit, 1e9, 1.0, 1.0)
     return controlled(g, rec, limits=lim, anti_windup=anti_windup), lim
@@ -131,7 +132,7 @@ def test_anti_windup_keeps_a_saturated_integrator_bounded() -> None:
     b = simulate(without, {"w": w}, **kw)
     # the applied control sits at -0.5 (the limit) in both; the plant then settles
     # at x = w - 0.5
-    assert np.allclose(a["controller.u.applied"][-100:], -0.5, atol=1e-9)
+    assert np.allclose(a["controller.i_cmd.applied"][-100:], -0.5, atol=1e-9)
     assert a["y"][-1] == pytest.approx(w - 0.5, rel=1e-6)
     # observer form: dxk/dt = y + L (u - c) with L = -1 (the dual LQR of (0, -ki),
     # unit weights: P = 1/ki, L = -ki P); at rest y = w - 0.5, u = -0.5, c = -ki xk:
@@ -222,3 +223,114 @@ def test_the_turbulence_filter_has_the_turbulence_s_sigma() -> None:
     assert h2_norm(f) == pytest.approx(1.5433333333333334, rel=0.03)
     with pytest.raises(InputError, match="turbulence"):
         turbulence_filter("step:1")
+
+
+@pytest.mark.parametrize(
+    "loop, gm_want",
+    [(ct.tf([-4], [1, 3, 3, 1]), 0.25), (ct.tf([2], [1, -1]), 0.5)],
+)
+def test_a_phase_crossover_at_dc_and_margins_below_one(loop, gm_want) -> None:
+    """L(0) < 0: the phase is -180 deg at w = 0, which no sign change shows; the
+    margin is a gain *reduction* (below 1), as python-control gives it."""
+    w = np.concatenate([[0.0], np.logspace(-2, 3, 20_000)])
+    lw = np.concatenate([[complex(loop(0))], np.asarray(loop(1j * w[1:]))])
+    gm, pm = classical_margins(lw, w)
+    gm_ref, pm_ref, *_ = ct.stability_margins(loop)
+    assert gm == pytest.approx(gm_want, rel=1e-12) and gm == pytest.approx(gm_ref, rel=1e-9)
+    assert pm == pytest.approx(pm_ref, rel=1e-4)
+
+
+def test_multichannel_loop_transfer_is_the_return_difference_ratio() -> None:
+    """Channel i broken, the others closed: ``1 + L_i = det(I - M) / det(I - M_oo)``
+    (the return difference of one loop with the rest closed; M = K G, u = K y)."""
+    rng = np.random.default_rng(7)
+    n, m = 6, 3
+    a = rng.normal(size=(n, n)) - 4.0 * np.eye(n)
+    ss = StateSpace(
+        a,
+        rng.normal(size=(n, m)),
+        rng.normal(size=(m, n)),
+        np.zeros((m, m)),
+        tuple(f"x{i}" for i in range(n)),
+        tuple(f"u{i}" for i in range(m)),
+        tuple(f"y{i}" for i in range(m)),
+    )
+    ss = StateSpace(
+        ss.A,
+        np.hstack([ss.B, np.ones((n, 1))]),
+        ss.C,
+        np.zeros((m, m + 1)),
+        ss.states,
+        (*ss.inputs, "w"),
+        ss.outputs,
+    )
+    p = plant(
+        ss,
+        disturbances=["w"],
+        controls=list(ss.inputs[:m]),
+        measurements=list(ss.outputs),
+        performance=["y0"],
+    )
+    k = local(p, gain=-0.3).controller
+    w = np.array([0.0, 0.7, 5.0, 40.0])
+    lt = loop_transfers(p, k, w)
+    for j, x in enumerate(w):
+        g = p.P.C[-m:] @ np.linalg.solve(1j * x * np.eye(n) - p.P.A, p.P.B[:, -m:])
+        mm = -0.3 * g
+        for i in range(m):
+            o = [c for c in range(m) if c != i]
+            ratio = np.linalg.det(np.eye(m) - mm) / np.linalg.det(np.eye(m - 1) - mm[np.ix_(o, o)])
+            assert 1 + lt[i, j] == pytest.approx(ratio, rel=1e-10)
+
+
+def test_the_comparison_is_the_gramian_s_and_an_unstable_loop_has_no_rms() -> None:
+    from gustwing.control._compare import comparison_rows
+
+    for a, want in ((-1.0, math.sqrt(0.5)), (0.5, math.inf)):  # var of dx = a x + w: -1/(2a)
+        ss = StateSpace(
+            np.array([[a]]),
+            np.array([[1.0, 1.0]]),
+            np.array([[1.0]]),
+            np.zeros((1, 2)),
+            ("x",),
+            ("w", "u"),
+            ("x",),
+        )
+        p = plant(
+            ss,
+            disturbances=["w"],
+            controls=["u"],
+            measurements=["x"],
+            performance=["x"],
+            weights=[2.0],
+            effort=0.5,
+            noise=0.1,
+        )
+        rows = comparison_rows(p, lqg(p))
+        assert rows[1][0] == "x" and rows[1][1] == pytest.approx(want, rel=1e-12)
+        assert 0 < rows[1][2] < 1 / math.sqrt(2)  # the loop is stable, and quieter
+    with pytest.raises(InputError, match="none zero"):
+        plant(
+            ss,
+            disturbances=["w"],
+            controls=["u"],
+            measurements=["x"],
+            performance=["x"],
+            weights=[0.0],
+        )
+
+
+def test_only_coil_currents_are_limited(open_feather) -> None:
+    ps, m0, _ = open_feather
+    p = plant(
+        m0.statespace(),
+        disturbances=["gust"],
+        controls=["F_link"],  # a force on the linkage: no coil, no current limit
+        measurements=["V_pzt"],
+        performance=["theta"],
+        noise=1e-2,
+    )
+    cl = controlled(
+        m0, design_record(p, local(p, gain=0.1)), limits=ActuatorLimits(1e-3, 1e-3, 2.0, 1.0)
+    )
+    assert np.all(np.isinf(cl.limits))

@@ -129,6 +129,7 @@ def cmd_design(args) -> int:
         d = fn(p, order=args.order)
     rec = design_record(p, d, outputs=outs, inputs=ins)
     rec["parameters"] = _floats(args.set, "--set")
+    rec["model_parameters"] = {n: float(v.value) for n, v in model.parameters.items()}
     rec["turbulence"] = args.turbulence
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -163,11 +164,12 @@ def close_loop(args, model, inputs: dict, given: set[str]):
     drives, and a function of the result giving the lines that say what the
     actuators did."""
     from ..control import actuator_limits, controlled, load_design, saturation_statistics
-    from ..control._loop import check_parameters
+    from ..control._loop import check_parameters, differing_parameters
     from ._main import _start_params
 
     rec = load_design(args.controller)
     check_parameters(rec, model, f"--controller {args.controller}")
+    differ = differing_parameters(rec, model)
     limits = None if args.no_limits else actuator_limits(_start_params(args))
     system = controlled(model, rec, limits=limits)
     driven = [n for n in model.inputs if n not in system.inputs]
@@ -179,17 +181,27 @@ def close_loop(args, model, inputs: dict, given: set[str]):
     kept = {k: v for k, v in inputs.items() if k not in driven}
 
     def report(res) -> list[str]:
+        lines = []
+        if differ:
+            lines.append(
+                f"note: {len(differ)} parameter(s) differ from the model the controller was "
+                f"designed on ({', '.join(differ[:4])}{' ...' if len(differ) > 4 else ''})"
+            )
         if limits is None:
-            return [f"controller {rec['kind']}: actuators unlimited (--no-limits)"]
+            return [*lines, f"controller {rec['kind']}: actuators unlimited (--no-limits)"]
         st = saturation_statistics(res, system, limits)
-        worst = max(range(len(st.channels)), key=lambda j: st.fraction[j])
-        line = (
-            f"controller {rec['kind']}: current limit {limits.current:g} A; "
-            f"{st.channels[worst]} at it {100 * st.fraction[worst]:.1f} % of the run "
-            f"({st.spells[worst]} spells, longest {st.longest[worst]:.3g} s)"
-        )
+        order = sorted(range(len(st.channels)), key=lambda j: -st.fraction[j])
+        lines.append(f"controller {rec['kind']}: current limit {limits.current:g} A")
+        for j in order[:4]:
+            lines.append(
+                f"  {st.channels[j]}: at the limit {100 * st.fraction[j]:.1f} % of the run "
+                f"({st.spells[j]} spells, longest {st.longest[j]:.3g} s), applied RMS "
+                f"{st.rms_applied[j]:.3g}"
+            )
+        if len(order) > 4:
+            lines.append(f"  ... {len(order) - 4} more channels, at the limit less often")
         if math.isfinite(st.travel_fraction):
-            line += f"; a flap beyond its travel {100 * st.travel_fraction:.1f} % of the run"
-        return [line]
+            lines.append(f"  a flap beyond its travel {100 * st.travel_fraction:.1f} % of the run")
+        return lines
 
     return system, kept, report

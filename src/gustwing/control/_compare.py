@@ -21,9 +21,12 @@ __all__ = ["comparison_rows", "design_figure", "stationary_rms"]
 
 def stationary_rms(cl: StateSpace, n_w: int) -> np.ndarray:
     """RMS of every output of ``cl`` driven by unit white noise on its first ``n_w``
-    inputs (``inf`` where one of them feeds an output directly)."""
+    inputs (``inf`` where one of them feeds an output directly, and everywhere if
+    ``cl`` is not stable: an unstable loop has no stationary state)."""
     from scipy.linalg import solve_continuous_lyapunov
 
+    if cl.A.size and np.max(np.linalg.eigvals(cl.A).real) >= 0:
+        return np.full(cl.C.shape[0], np.inf)
     b = cl.B[:, :n_w]
     w = solve_continuous_lyapunov(cl.A, -b @ b.T)
     rms = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", cl.C, w, cl.C), 0.0))
@@ -39,13 +42,13 @@ def comparison_rows(p: Plant, d: Design) -> list[list]:
     """``[["output", "rms_open", "rms_closed", "change_percent"], ...]``: each
     performance output (its own unit) and each control (its RMS closed loop)."""
     n_perf = len(p.weights)
-    scale = np.concatenate([np.asarray(p.weights), np.full(p.n_u, p.effort)])
+    scale = np.abs(np.concatenate([np.asarray(p.weights), np.full(p.n_u, p.effort)]))
     open_rms = stationary_rms(_open(p), p.n_w) / scale
     closed_rms = stationary_rms(d.closed_loop, p.n_w) / scale
     rows: list[list] = [["output", "rms_open", "rms_closed", "change_percent"]]
     for i, name in enumerate(p.P.outputs[: p.n_z]):
         a, b = float(open_rms[i]), float(closed_rms[i])
-        ch = 100.0 * (b - a) / a if a and np.isfinite(a) and i < n_perf else float("nan")
+        ch = 100.0 * (b - a) / a if 0 < a < np.inf and i < n_perf else float("nan")
         rows.append([name.removeprefix("z:"), a, b, ch])
     return rows
 

@@ -9,8 +9,10 @@ controller), its poles and its H2 and H-infinity norms.
 * ``lqg``: the LQR gain of ``Cz^T Cz`` and ``effort^2`` (the plant's weights)
   and the Kalman gain of unit disturbance and ``noise^2`` measurement
   intensities, joined as an observer-based controller.
-* ``h2``, ``hinf``: python-control's ``h2syn`` and ``hinfsyn`` (Slycot's SB10HD
-  and SB10AD) on the same plant.
+* ``h2``, ``hinf``: python-control's ``h2syn`` (Slycot's SB10HD), and for
+  H-infinity the optimal gamma by Slycot's SB10AD (what ``hinfsyn`` calls) and
+  the central controller at 1.1 times it by SB10FD (at the optimum itself the
+  controller is ill-conditioned), on the same plant.
 * ``local``: the paper's architecture, each measurement fed back to its own
   control with one gain, ``u_i = k y_i`` (decentralised; static, or through a
   first-order filter ``k/(tau s + 1)``), ``k`` given (the paper's calibrated
@@ -320,12 +322,33 @@ def _reduced(p: Plant, order: int | None):
         raise ModelError(f"order {order}: the balanced truncation failed ({exc})") from None
 
 
+#: The H-infinity controller is synthesised at this multiple of the optimal gamma:
+#: at the optimum itself the central controller is ill-conditioned (on the uav its
+#: margins changed with the BLAS thread count: disk margin 1.36 or 1.01)
+GAMMA_MARGIN = 1.1
+
+
+def _hinfsyn(sys, n_y: int, n_u: int):
+    """``(controller, gamma)``: Slycot's SB10AD finds the optimal gamma (bisection and
+    scan, as ``control.hinfsyn`` calls it), SB10FD the central controller at
+    ``GAMMA_MARGIN`` times it."""
+    import control
+    from slycot import sb10ad, sb10fd
+
+    a, b, c, d = (np.asarray(getattr(sys, k), dtype=float) for k in "ABCD")
+    dims = (a.shape[0], b.shape[1], c.shape[0], n_u, n_y)
+    g_opt = float(sb10ad(*dims, 1e100, a, b, c, d)[0])
+    gamma = GAMMA_MARGIN * g_opt
+    ak, bk, ck, dk, _ = sb10fd(*dims, gamma, a, b, c, d)
+    return control.ss(ak, bk, ck, dk), gamma
+
+
 def _synthesis(p: Plant, which: str, order: int | None) -> tuple[StateSpace, float | None]:
     import control
 
     sys = _reduced(p, order)
     try:
-        fn = control.h2syn if which == "h2" else control.hinfsyn
+        fn = control.h2syn if which == "h2" else _hinfsyn
         out = fn(sys, p.n_y, p.n_u)
     except ImportError as exc:  # Slycot missing
         raise ModelError(f"{which}: needs Slycot (pip install slycot): {exc}") from None
@@ -334,7 +357,7 @@ def _synthesis(p: Plant, which: str, order: int | None) -> tuple[StateSpace, flo
         hint = "" if order is not None else "; a stiff plant: try a balanced truncation (order=N)"
         raise ModelError(f"{which}: the synthesis failed on this plant ({why}){hint}") from None
     k = out if which == "h2" else out[0]
-    gamma = None if which == "h2" else float(out[2])
+    gamma = None if which == "h2" else float(out[1])
     return _controller(p, k.A, k.B, k.C, k.D, which), gamma
 
 
@@ -346,7 +369,8 @@ def h2(p: Plant, *, order: int | None = None) -> Design:
 
 
 def hinf(p: Plant, *, order: int | None = None) -> Design:
-    """The H-infinity suboptimal controller (``control.hinfsyn``) and its bound gamma
+    """The H-infinity suboptimal controller (Slycot's SB10FD) at ``GAMMA_MARGIN`` =
+    1.1 times the optimal gamma (SB10AD, as ``control.hinfsyn`` finds it), and that bound
     (of the plant it was synthesised on: the truncation's when ``order`` is given)."""
     k, gamma = _synthesis(p, "hinf", order)
     return _design(p, k, "hinf", gamma=gamma, order=order)
@@ -393,6 +417,10 @@ def local(
 
     # a coarse log-spaced scan (both signs) finds the basin, a bounded search its floor
     lo, hi = bounds
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < -1e-3 and hi > 1e-3):
+        raise InputError(
+            f"local: bounds must hold gains of both signs, lo < -1e-3 < 1e-3 < hi, found {bounds!r}"
+        )
     scan = np.concatenate(
         [-np.logspace(-3, np.log10(-lo), 20)[::-1], [0.0], np.logspace(-3, np.log10(hi), 20)]
     )

@@ -170,9 +170,11 @@ def outputs_at(model, state: dict, inputs: dict) -> dict[str, float]:
 
 
 def check_parameters(design: dict, model, where: str) -> None:
-    """Refuse a model whose parameters differ from those the design was made with
+    """Refuse a model whose parameters differ from those the design was set up with
     (its ``parameters``: the ``--set`` values of ``gustwing design``, such as the
-    feathers' own loop opened, ``K_ctl = 0``)."""
+    feathers' own loop opened, ``K_ctl = 0``). Other parameters may differ: a
+    controller is tried on another plant on purpose (a robustness sweep);
+    :func:`differing_parameters` names them."""
     have = getattr(model, "parameters", {}) or {}
     for name, value in (design.get("parameters") or {}).items():
         p = have.get(name)
@@ -183,9 +185,29 @@ def check_parameters(design: dict, model, where: str) -> None:
             )
 
 
+def differing_parameters(design: dict, model) -> list[str]:
+    """The model's parameters whose values differ from those of the model the design
+    was made on (its ``model_parameters``), by more than 1e-12 relative."""
+    have = getattr(model, "parameters", {}) or {}
+    out = []
+    for name, value in (design.get("model_parameters") or {}).items():
+        p = have.get(name)
+        if p is not None and not math.isclose(float(p.value), float(value), rel_tol=1e-12):
+            out.append(name)
+    return out
+
+
 #: What closing the loop needs of a design record (the rest, the plant and the
 #: closed loop, are for whoever checks the design)
-LOOP_KEYS = ("kind", "controller", "model", "operating_point", "D22", "parameters")
+LOOP_KEYS = (
+    "kind",
+    "controller",
+    "model",
+    "operating_point",
+    "D22",
+    "parameters",
+    "model_parameters",
+)
 
 
 def loop_part(design: dict) -> dict:
@@ -288,9 +310,10 @@ def controlled(
     model, design: dict, *, limits: ActuatorLimits | None = None, anti_windup: bool = True
 ) -> Controlled:
     """``model`` with the controller of ``design`` (a :func:`load_design` record or
-    :func:`~gustwing.control.design_record`) closed around it, each control
-    channel limited to ``±limits.current`` about zero (None: unlimited), with the
-    anti-windup term unless ``anti_windup=False`` (for comparison).
+    :func:`~gustwing.control.design_record`) closed around it, each channel that
+    commands coil currents (``*.i_cmd`` inputs) limited to ``±limits.current``
+    (None: unlimited; other channels are not limited), with the anti-windup term
+    unless ``anti_windup=False`` (for comparison).
 
     Raises
     ------
@@ -332,8 +355,15 @@ def controlled(
             f"{name}: a measurement depends on a control directly (D22 != 0): a limited "
             "control would make an algebraic loop"
         )
+    # the coil's limit on the channels that command coil currents (i_cmd inputs); any
+    # other channel has no actuator limit here
     lim = math.inf if limits is None else limits.current
-    bounds = np.tile([-lim, lim], (len(channels), 1))
+    bounds = np.array(
+        [
+            [-lim, lim] if all(n.endswith("i_cmd") for n in cmap[c]) else [-math.inf, math.inf]
+            for c in channels
+        ]
+    ).reshape(len(channels), 2)
     driven = set(np.flatnonzero(S.any(axis=1)).tolist())
     ext = np.array([i for i in range(len(ins)) if i not in driven], dtype=int)
     cls = _CompiledControlled if callable(getattr(model, "compiled", None)) else Controlled

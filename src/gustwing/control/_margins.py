@@ -34,8 +34,9 @@ import numpy as np
 
 __all__ = ["FREQUENCIES", "LoopMargins", "classical_margins", "loop_margins", "loop_transfers"]
 
-#: The default grid [rad/s]: the flight modes (0.1 rad/s) to past the feathers' coils
-FREQUENCIES = np.logspace(-2, 5, 700)
+#: The default grid [rad/s]: zero (a phase crossover at DC: a loop with L(0) < 0),
+#: then the flight modes (0.1 rad/s) to past the feathers' coils
+FREQUENCIES = np.concatenate([[0.0], np.logspace(-2, 5, 700)])
 
 
 @dataclass(frozen=True)
@@ -69,11 +70,18 @@ class LoopMargins:
 
 
 def _response(a, b, c, d, omega: np.ndarray) -> np.ndarray:
-    """``(n_w, n_out, n_in)`` frequency response of a state space."""
+    """``(n_w, n_out, n_in)`` frequency response of a state space (nan at w = 0 where
+    ``a`` is singular: an integrator has no DC gain)."""
     import control
 
     if a.shape[0] == 0:
         return np.broadcast_to(d, (omega.size, *d.shape)).astype(complex)
+    if omega.size and omega[0] == 0.0:
+        try:
+            dc = (d - c @ np.linalg.solve(a, b)).astype(complex)
+        except np.linalg.LinAlgError:
+            dc = np.full(d.shape, np.nan, dtype=complex)
+        return np.concatenate([dc[None], _response(a, b, c, d, omega[1:])])
     sys = control.ss(a, b, c, d)
     fr = sys.frequency_response(omega, squeeze=False)
     resp = fr.frdata if hasattr(fr, "frdata") else fr.fresp  # (n_out, n_in, n_w)
@@ -117,11 +125,19 @@ def _crossings(f: np.ndarray, g: np.ndarray, logw: np.ndarray) -> np.ndarray:
 
 
 def classical_margins(lw: np.ndarray, w: np.ndarray) -> tuple[float, float]:
-    """``(gain margin, phase margin [deg])`` of a loop transfer on a frequency grid."""
+    """``(gain margin, phase margin [deg])`` of a loop transfer on a frequency grid
+    (which may start at ``w = 0``, where ``L`` is real)."""
+    ok = np.isfinite(lw)
+    lw, w = lw[ok], w[ok]
+    dc = lw[0].real if w.size and w[0] == 0.0 else None
+    if dc is not None:
+        lw, w = lw[1:], w[1:]
     logw = np.log(w)
-    # phase crossover: Im L = 0 with Re L < 0
+    # phase crossover: Im L = 0 with Re L < 0 (at DC too: L(0) is real)
     re, at = _crossings(lw.imag, lw.real, logw)
     gains = -re[re < 0]
+    if dc is not None and dc < 0:
+        gains = np.append(gains, -dc)
     gm = math.inf
     if gains.size:
         gm = float(1.0 / gains[np.argmin(np.abs(np.log(gains)))])

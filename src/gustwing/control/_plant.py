@@ -210,8 +210,11 @@ def plant(
     gy = _groups(ss.outputs, measurements, "output", name)
     gz = _groups(ss.outputs, performance, "output", name)
     wz = np.ones(len(gz)) if weights is None else np.asarray(weights, dtype=float)
-    if wz.shape != (len(gz),) or not np.all(np.isfinite(wz)):
-        raise InputError(f"{name}: weights must be {len(gz)} finite numbers, found {weights!r}")
+    if wz.shape != (len(gz),) or not np.all(np.isfinite(wz)) or np.any(wz == 0):
+        raise InputError(
+            f"{name}: weights must be {len(gz)} finite numbers, none zero (an output that "
+            f"counts for nothing is no performance output), found {weights!r}"
+        )
     for what, v in (("effort", effort), ("noise", noise)):
         if not (np.isfinite(v) and v > 0):
             raise InputError(f"{name}: {what} must be > 0, found {v!r}")

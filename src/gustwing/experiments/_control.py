@@ -7,7 +7,7 @@ the only one:
 * ``passive``: no controller (the feathers free, their coils idle);
 * ``paper``: the paper's law, each feather's filtered PZT voltage to its own
   coil current at its calibrated gain ``K_ctl`` (the same loop the feather's
-  amplifier closes inside the model: a test shows the two agree to 1e-15);
+  amplifier closes inside the model: a test holds the two to 1e-12);
 * ``local, tuned``: the same structure, its one gain minimising the H2 norm
   below;
 * ``LQG``, ``H2``, ``H-infinity``: centralised, one coil current per wing
@@ -20,9 +20,8 @@ Every design is on the plant linearised at the trim, driven by moderate
 Dryden turbulence (its forming filter, 50 m) on the wing, the tail and every
 feather at once, with the performance :data:`PERFORMANCE`: the load factor,
 the left wing's root bending moment, and each wing's mean flap angle (the
-flaps' travel: the passive feathers' RMS deflection in this turbulence is
-3.3 rad, far past the travel, so a design that ignores it buys its relief
-with flaps that turn over), every coil current penalised by
+flaps' travel: so that a design does not buy its relief with flap motion),
+every coil current penalised by
 :data:`EFFORT` per ampere, and 0.01 V of noise on every measurement.
 
 What is measured, for each controller:
@@ -180,27 +179,25 @@ class ControlStudy:
             )
         best = min((r for r in self.rows if r.key != "passive"), key=lambda r: r.rms["nz"])
         paper = self.row("paper")
+
+        def verb(x: float) -> str:
+            return "lowers" if x < 0 else "raises"
+
+        cp, cb = self.change("paper"), self.change(best.key)
+        mp, mb = self.change("paper", "M_root_left"), self.change(best.key, "M_root_left")
         lines += [
             "",
-            "The 1-cosine gust: H = 12.5 mean chords, 1 m/s. The nonlinear column is the "
-            f"`uav` itself with the controller closed around it and the coils limited to "
-            f"{self.limit:g} A (with anti-windup), from `gustwing simulate uav --controller`. "
-            "Margins: each control channel broken at the plant's input with the others "
-            "closed, the smallest over the channels; the disk margin is the balanced one "
-            "(skew 0), with the simultaneous gain and phase change it guarantees.",
-            "",
-            f"The paper's law changes the load factor's RMS by {self.change('paper'):+.1f} % "
-            f"and the flaps' by {self._flap_change('paper'):+.0f} %; the best designed "
-            f"controller here ({NAMES[best.key]}) by {self.change(best.key):+.1f} % and "
-            f"{self._flap_change(best.key):+.0f} %, with a root moment "
-            f"{self.change(best.key, 'M_root_left'):+.1f} % (the paper's law: "
-            f"{self.change('paper', 'M_root_left'):+.1f} %). Linearised at the trim, where "
-            "every feather is shut, the GMS's relief (the bilinear gust share of an open "
-            "feather, proportional to its angle times the gust) is zero to first order: "
-            "what a linear design can use is the feathers' inertia and their own aerodynamic "
-            "force, so the designs calm the flaps and take a few per cent off the loads, and "
-            "the paper's gain, which opens the flaps further "
-            f"(RMS {paper.rms['flap']:.2f} rad), does not reduce them.",
+            f"The paper's law {verb(cp)} the load factor's RMS ({cp:+.1f} %) and "
+            f"{verb(mp)} the root moment's ({mp:+.1f} %), its flaps' RMS "
+            f"{paper.rms['flap']:.2f} rad against the passive feathers' "
+            f"{self.row('passive').rms['flap']:.2f} rad; the best designed controller here "
+            f"({NAMES[best.key]}) {verb(cb)} the load factor's RMS ({cb:+.1f} %) and "
+            f"{verb(mb)} the root moment's ({mb:+.1f} %), its flaps' RMS "
+            f"{best.rms['flap']:.2f} rad. Linearised at the trim, where every feather is "
+            "shut, the GMS's relief (the bilinear gust share of an open feather, "
+            "proportional to its angle times the gust) is zero to first order: what a "
+            "linear design can use is the feathers' inertia and their own aerodynamic "
+            "force.",
             "",
         ]
         return lines
@@ -309,6 +306,8 @@ def _linear_runs(p_sim, k, limit: float) -> tuple[dict, dict]:
     peak = float(np.max(np.abs(nz)))
     out = np.flatnonzero(np.abs(nz) > 0.05 * peak)
     settle = float(r.t[out[-1]] - 0.2) if out.size else 0.0
+    if out.size and out[-1] >= r.t.size - 1:
+        settle = math.inf  # not settled within SETTLE_T
     return mc, {"peak_nz": float(np.max(nz)), "settling": settle}
 
 
@@ -344,12 +343,17 @@ def _margins(d) -> dict[str, float]:
     if d is None:
         return {}
     ms = d.margins
+    disk = min(ms, key=lambda m: m.disk_margin)
+    # a gain margin below 1 (a loop that goes unstable when its gain drops) is as
+    # small as its inverse above 1; a phase margin keeps its sign
+    gain = min(ms, key=lambda m: abs(math.log(m.gain_margin)))
+    phase = min(ms, key=lambda m: abs(m.phase_margin))
     return {
-        "disk": min(m.disk_margin for m in ms),
-        "disk_gain": min(m.disk_gain_margin for m in ms),
-        "disk_phase": min(m.disk_phase_margin for m in ms),
-        "gain": min(m.gain_margin for m in ms),
-        "phase": min(abs(m.phase_margin) for m in ms),
+        "disk": disk.disk_margin,
+        "disk_gain": disk.disk_gain_margin,
+        "disk_phase": disk.disk_phase_margin,
+        "gain": gain.gain_margin,
+        "phase": phase.phase_margin,
     }
 
 

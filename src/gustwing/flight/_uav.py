@@ -48,6 +48,7 @@ from ..models import (
     feather_positions,
     flap_factor,
 )
+from ..models._feather import FEATHER_OUTPUTS
 from ._body import Q, U, W, add_body
 from ._flapping import FLAP_PARAMETERS, FlapKinematics, add_flap_drive
 from ._wings import add_wing_structure, wing_modes
@@ -153,7 +154,11 @@ def uav_counts(
     feathers = n_feathers if gms else 0
     states = body + 2 * wing + 1 + 2 * 8 * feathers + (3 if flapping else 0)
     inputs = 3 + (dof != "full") + 2 * 4 * feathers + (1 + gms if flapping else 0)
-    outputs = len(UAV_OUTPUTS) + 2 * 6 * feathers + (len(FLAP_OUTPUTS) if flapping else 0)
+    outputs = (
+        len(UAV_OUTPUTS)
+        + 2 * len(FEATHER_OUTPUTS) * feathers
+        + (len(FLAP_OUTPUTS) if flapping else 0)
+    )
     return states, inputs, outputs
 
 
