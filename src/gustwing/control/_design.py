@@ -11,7 +11,8 @@ controller), its poles and its H2 and H-infinity norms.
   intensities, joined as an observer-based controller.
 * ``h2``, ``hinf``: python-control's ``h2syn`` (Slycot's SB10HD), and for
   H-infinity the optimal gamma by Slycot's SB10AD (what ``hinfsyn`` calls) and
-  the central controller at 1.1 times it by SB10FD (at the optimum itself the
+  the central controller at 1.1 times it (or 1.25, 1.5, 2, 3: the first whose
+  Riccati solutions are well conditioned) by SB10FD (at the optimum itself the
   controller is ill-conditioned), on the same plant.
 * ``local``: the paper's architecture, each measurement fed back to its own
   control with one gain, ``u_i = k y_i`` (decentralised; static, or through a
@@ -112,6 +113,30 @@ class Design:
     def to_json(self) -> str:
         """:meth:`to_dict` as JSON."""
         return json.dumps(self.to_dict())
+
+    def _repr_html_(self) -> str:
+        from .._display import html_block, html_table
+
+        rows = [
+            ["controller states", len(self.controller.states)],
+            ["H2 norm (disturbances and noise)", f"{self.h2_norm:.6g}"],
+            ["H2 norm (disturbances)", f"{self.h2_disturbance:.6g}"],
+            ["H-infinity norm", f"{self.hinf_norm:.6g}"],
+        ]
+        rows += [
+            [k, f"{v:.6g}"]
+            for k, v in (("gamma", self.gamma), ("gain", self.gain))
+            if v is not None
+        ]
+        marg = [
+            [m.control, f"{m.gain_margin:.3g}", f"{m.phase_margin:.3g}", f"{m.disk_margin:.3g}"]
+            for m in self.margins
+        ]
+        return html_block(
+            f"{self.kind} design",
+            html_table(["", ""], rows),
+            html_table(["channel", "gain margin", "phase margin [deg]", "disk margin"], marg),
+        )
 
 
 def design_record(
@@ -322,25 +347,38 @@ def _reduced(p: Plant, order: int | None):
         raise ModelError(f"order {order}: the balanced truncation failed ({exc})") from None
 
 
-#: The H-infinity controller is synthesised at this multiple of the optimal gamma:
-#: at the optimum itself the central controller is ill-conditioned (on the uav its
-#: margins changed with the BLAS thread count: disk margin 1.36 or 1.01)
-GAMMA_MARGIN = 1.1
+#: The H-infinity controller is synthesised at the first of these multiples of the
+#: optimal gamma whose Riccati solutions are well conditioned: at the optimum itself
+#: the central controller is ill-conditioned (on the uav its margins changed with
+#: the BLAS thread count, a disk margin of 1.36 or 1.01; at 1.1 times it the
+#: calibrated uav's X-Riccati solution had a reciprocal condition of 2e-20)
+GAMMA_FACTORS = (1.1, 1.25, 1.5, 2.0, 3.0)
+#: The smallest reciprocal condition of SB10FD's Riccati solutions accepted
+RCOND_MIN = 1e-12
 
 
 def _hinfsyn(sys, n_y: int, n_u: int):
     """``(controller, gamma)``: Slycot's SB10AD finds the optimal gamma (bisection and
-    scan, as ``control.hinfsyn`` calls it), SB10FD the central controller at
-    ``GAMMA_MARGIN`` times it."""
+    scan, as ``control.hinfsyn`` calls it), SB10FD the central controller at the
+    first of :data:`GAMMA_FACTORS` times it whose Riccati equations are solved with
+    every reciprocal condition above :data:`RCOND_MIN`."""
     import control
     from slycot import sb10ad, sb10fd
 
     a, b, c, d = (np.asarray(getattr(sys, k), dtype=float) for k in "ABCD")
     dims = (a.shape[0], b.shape[1], c.shape[0], n_u, n_y)
     g_opt = float(sb10ad(*dims, 1e100, a, b, c, d)[0])
-    gamma = GAMMA_MARGIN * g_opt
-    ak, bk, ck, dk, _ = sb10fd(*dims, gamma, a, b, c, d)
-    return control.ss(ak, bk, ck, dk), gamma
+    why = "no gamma tried"
+    for f in GAMMA_FACTORS:
+        try:
+            ak, bk, ck, dk, rcond = sb10fd(*dims, f * g_opt, a, b, c, d)
+        except (ValueError, ArithmeticError) as exc:
+            why = " ".join(str(exc).split())
+            continue
+        if np.min(rcond) > RCOND_MIN:
+            return control.ss(ak, bk, ck, dk), f * g_opt
+        why = f"reciprocal condition {np.min(rcond):.2g} at {f:g} times the optimal gamma"
+    raise ValueError(f"no well-conditioned central controller up to 3 gamma_opt ({why})")
 
 
 def _synthesis(p: Plant, which: str, order: int | None) -> tuple[StateSpace, float | None]:
@@ -369,8 +407,9 @@ def h2(p: Plant, *, order: int | None = None) -> Design:
 
 
 def hinf(p: Plant, *, order: int | None = None) -> Design:
-    """The H-infinity suboptimal controller (Slycot's SB10FD) at ``GAMMA_MARGIN`` =
-    1.1 times the optimal gamma (SB10AD, as ``control.hinfsyn`` finds it), and that bound
+    """The H-infinity suboptimal controller (Slycot's SB10FD) at the first of 1.1,
+    1.25, 1.5, 2 or 3 times the optimal gamma (SB10AD, as ``control.hinfsyn`` finds
+    it) whose Riccati solutions are well conditioned, and that bound
     (of the plant it was synthesised on: the truncation's when ``order`` is given)."""
     k, gamma = _synthesis(p, "hinf", order)
     return _design(p, k, "hinf", gamma=gamma, order=order)
