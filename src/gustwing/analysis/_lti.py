@@ -416,6 +416,20 @@ class FrequencyResponse:
             ax.grid(True, which="both", alpha=0.3)
         return ax_mag, ax_ph
 
+    def _repr_html_(self) -> str:
+        from .._display import figure_html, html_block, html_table
+
+        rows = [
+            ["gain margin", f"{self.gain_margin:.4g} at {self.phase_crossover:.4g} rad/s"],
+            ["phase margin", f"{self.phase_margin:.4g} deg at {self.gain_crossover:.4g} rad/s"],
+        ]
+        return html_block(
+            f"frequency response {self.input} -> {self.output}: {self.omega.size} "
+            f"frequencies, {self.omega[0]:.3g} to {self.omega[-1]:.3g} rad/s",
+            html_table(["", ""], rows),
+            figure_html(self.plot()[0].figure),
+        )
+
 
 def _auto_omega(p: np.ndarray, z: np.ndarray, tol: float) -> np.ndarray:
     """Log grid two decades beyond the poles and zeros, dense at lightly damped ones."""

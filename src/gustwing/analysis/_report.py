@@ -10,6 +10,7 @@ import numpy as np
 
 from ..bondgraph._statespace import StateSpace
 from ._lti import _channel, _dc_gain, _stability_tol, poles
+from ._roots import RootTable, root_table
 from ._step import StepInfo, step_response
 
 __all__ = ["analyze", "AnalysisReport"]
@@ -37,25 +38,6 @@ def _json_number(x: float) -> float | str | None:
 def _num(x: float) -> str:
     """A number to 6 significant digits; nan as 'undefined'."""
     return "undefined" if math.isnan(x) else f"{x:.6g}"
-
-
-def _roots_text(values: np.ndarray) -> str:
-    """Real roots and conjugate pairs (``re +- im j``, natural frequency and damping)."""
-    if values.size == 0:
-        return "none"
-    parts = []
-    for v in values:
-        if v.imag < 0:
-            continue  # printed with its conjugate (A is real, so pairs are exact)
-        if v.imag == 0:
-            parts.append(_num(v.real))
-        else:
-            wn = abs(v)
-            parts.append(
-                f"{_num(v.real)} +- {_num(v.imag)}j "
-                f"(wn {_num(wn)} rad/s, zeta {_num(-v.real / wn + 0.0)})"
-            )
-    return ", ".join(parts)
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,11 +82,23 @@ class AnalysisReport:
             arr.setflags(write=False)
             object.__setattr__(self, key, arr)
 
+    @property
+    def pole_table(self) -> RootTable:
+        """The poles grouped: real where real, repeats counted, slowest first."""
+        return root_table(self.poles, "poles")
+
+    @property
+    def zero_table(self) -> RootTable:
+        """The zeros grouped, with a note for one at the origin or in the RHP."""
+        return root_table(self.zeros, "zeros")
+
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dictionary (``json.dumps(..., allow_nan=False)`` accepts it).
 
         Complex numbers are ``[re, im]`` pairs; ``nan`` becomes ``None`` (null) and
-        ``+-inf`` the strings ``"inf"`` / ``"-inf"``.
+        ``+-inf`` the strings ``"inf"`` / ``"-inf"``. ``poles`` and ``zeros`` hold
+        every root; ``pole_table`` and ``zero_table`` the grouped rows and their
+        headlines.
         """
         step = {key: _json_number(getattr(self.step, key)) for key, _, _ in _STEP_FIELDS}
         step.update(settled=bool(self.step.settled), note=self.step.note)
@@ -119,18 +113,49 @@ class AnalysisReport:
             "stable": bool(self.stable),
             "poles": pairs(self.poles),
             "zeros": pairs(self.zeros),
+            "pole_table": self.pole_table.to_dict(),
+            "zero_table": self.zero_table.to_dict(),
             "dc_gain": _json_number(self.dc_gain),
             "dc_gain_note": self.dc_gain_note,
             "step": step,
         }
+
+    def plot(self, ax: Any = None) -> Any:
+        """The pole-zero map (the paper's Fig. 16 for its channel), on ``ax`` or a new
+        figure (not pyplot's: nothing is shown)."""
+        from ._plots import plot_pole_zero
+
+        return plot_pole_zero(self.poles, self.zeros, ax, f"{self.input} -> {self.output}")
+
+    def _repr_html_(self) -> str:
+        from .._display import figure_html, html_block, html_table, roots_html
+
+        rows = [["states", self.n_states], ["stable", "yes" if self.stable else "no"]]
+        rows.append(
+            [
+                "DC gain",
+                _num(self.dc_gain) + (f" ({self.dc_gain_note})" if self.dc_gain_note else ""),
+            ]
+        )
+        rows += [
+            [label + (f" [{unit}]" if unit else ""), _num(getattr(self.step, key))]
+            for key, label, unit in _STEP_FIELDS
+        ]
+        return html_block(
+            f"analysis of {self.input} -> {self.output}",
+            html_table(["", ""], rows),
+            roots_html(self.pole_table),
+            roots_html(self.zero_table),
+            figure_html(self.plot().figure),
+        )
 
     def to_text(self) -> str:
         """A readable multi-line summary, numbers to 6 significant digits."""
         lines = [
             f"channel: {self.input} -> {self.output}",
             f"states: {self.n_states}",
-            f"poles ({self.poles.size}): {_roots_text(self.poles)}",
-            f"zeros ({self.zeros.size}): {_roots_text(self.zeros)}",
+            self.pole_table.to_text(),
+            self.zero_table.to_text(),
             f"DC gain: {_num(self.dc_gain)}"
             + (f"  ({self.dc_gain_note})" if self.dc_gain_note else ""),
             f"stable: {'yes' if self.stable else 'no'}"

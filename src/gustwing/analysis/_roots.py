@@ -6,7 +6,9 @@ ones counted once, the slowest first, with what matters named in a headline.
   (``-3160.04 +- 1.4e-12j``).
 * Values within ``GROUP_RTOL`` of each other (relative to their size) are one
   row with their multiplicity: the 16 identical feathers of a wing give each of
-  their poles 16 times, split by rounding into values a few 1e-9 apart.
+  their poles 16 times, split by rounding into values a few 1e-9 apart (the
+  uav's feathers, along the span, differ by up to a few 1e-6); ``gustwing
+  modes`` groups by the same rule.
 * Rows run by real part, the one nearest the imaginary axis (the slowest, or an
   unstable one) first; a complex pair is one row ``re ± im j``.
 * Each row has the natural frequency ``wn = |s|`` [rad/s], the damping ratio
@@ -28,14 +30,15 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["RootRow", "RootTable", "root_table"]
+__all__ = ["RootRow", "RootTable", "root_table", "same_root", "snap_real", "write_csv"]
 
 REAL_RTOL = 1e-9
-GROUP_RTOL = 1e-6
+GROUP_RTOL = 1e-5
 AXIS_RTOL = 1e-10
 ATOL = 1e-12
-#: Rows shown on a terminal before the rest is summarised
-SHOWN = 20
+#: Rows shown on a terminal before the rest is summarised (poles, zeros): the
+#: slowest ones, which are what a reader looks for
+SHOWN = {"poles": 12, "zeros": 6}
 
 
 @dataclass(frozen=True)
@@ -68,10 +71,10 @@ class RootRow:
             return f"{self.real:.6g} ± {self.imag:.6g}j"
         return f"{self.real:.6g}"
 
-    def text(self) -> str:
+    def text(self, kind: str = "poles") -> str:
         times = ("period" if self.imag else "time constant") + f" {self.time:.4g} s"
         if not self.imag and self.real == 0:
-            times = "integrator"
+            times = "integrator" if kind == "poles" else "at the origin"
         mult = f"  ×{self.multiplicity}" if self.multiplicity > 1 else ""
         return f"{self.value():<28}{mult:<6} wn {self.wn:<10.4g} zeta {self.zeta:<8.3g} {times}"
 
@@ -144,18 +147,20 @@ class RootTable:
                 out.append("no zero at the origin or in the right half plane")
         return out
 
-    def to_text(self, shown: int = SHOWN) -> str:
-        """The headline and the table; past ``shown`` rows a summary line."""
+    def to_text(self, shown: int | None = None) -> str:
+        """The headline and the table; past ``shown`` rows (default :data:`SHOWN`) a
+        summary line."""
+        shown = SHOWN.get(self.kind, 12) if shown is None else shown
         lines = [f"{self.kind} ({self.count}, {len(self.rows)} distinct):"]
         lines += [f"  {h}" for h in self.headline()]
         for r in self.rows[:shown]:
-            lines.append(f"    {r.text()}")
+            lines.append(f"    {r.text(self.kind)}")
         rest = self.rows[shown:]
         if rest:
             n = sum(r.multiplicity * (2 if r.imag else 1) for r in rest)
             lines.append(
                 f"    ... {len(rest)} more distinct ({n} {self.kind}, the fastest down to "
-                f"{rest[-1].value()}): --json or --poles FILE.csv for all"
+                f"{rest[-1].value()}; --json or --poles FILE.csv: all)"
             )
         return "\n".join(lines)
 
@@ -177,31 +182,36 @@ def _time(r: RootRow) -> str:
     return ("period" if r.imag else "time constant") + f" {r.time:.4g} s"
 
 
+def snap_real(values) -> np.ndarray:
+    """The roots with an imaginary part below ``REAL_RTOL`` of their size (or
+    ``ATOL``) made real: what rounding leaves of a real root."""
+    v = np.asarray(values, dtype=complex).ravel()
+    small = np.abs(v.imag) <= np.maximum(REAL_RTOL * np.abs(v), ATOL)
+    return np.where(small, v.real + 0j, v)
+
+
+def same_root(a: complex, b: complex) -> bool:
+    """Whether two roots are one repeated root: within ``GROUP_RTOL`` of their size."""
+    return abs(a - b) <= GROUP_RTOL * max(abs(a), abs(b), ATOL)
+
+
 def root_table(values, kind: str = "poles") -> RootTable:
     """Group the roots ``values`` (complex, conjugates included) into a table."""
-    v = np.asarray(values, dtype=complex).ravel()
+    v = snap_real(values)
     if v.size == 0:
         return RootTable(kind, (), 0, 0.0)
     scale = float(np.max(np.abs(v)))
-    size = np.abs(v)
-    re = v.real.copy()
-    im = np.abs(v.imag)
-    im[im <= np.maximum(REAL_RTOL * size, ATOL)] = 0.0
-    # upper half plane only: a pair is one row, counted once per pair
-    keep = (im > 0) | (v.imag >= 0) | (im == 0)
-    pts = sorted(zip(re[keep], im[keep], v.imag[keep], strict=True), key=lambda t: (-t[0], t[1]))
-    rows: list[list[float]] = []  # [re, im, count]
-    for r, i, raw in pts:
-        if i > 0 and raw < 0:
-            continue  # the lower member of a pair
+    # a root this close to the origin is at it (a PZT's derivative zero)
+    v = np.where(np.abs(v) <= AXIS_RTOL * max(scale, 1.0), 0j, v)
+    rows: list[list] = []  # [root in the upper half plane, count]
+    for z in sorted((z for z in v if z.imag >= 0), key=lambda z: (-z.real, z.imag)):
         for row in rows:
-            tol = GROUP_RTOL * max(math.hypot(r, i), math.hypot(row[0], row[1]), ATOL)
-            if abs(row[0] - r) <= tol and abs(row[1] - i) <= tol:
-                row[2] += 1
+            if same_root(row[0], z):
+                row[1] += 1
                 break
         else:
-            rows.append([r, i, 1])
-    out = tuple(RootRow(float(a), float(b), int(c)) for a, b, c in rows)
+            rows.append([z, 1])
+    out = tuple(RootRow(float(z.real), float(z.imag), int(c)) for z, c in rows)
     out = tuple(sorted(out, key=lambda x: (-x.real, x.imag)))
     return RootTable(kind, out, int(v.size), scale)
 

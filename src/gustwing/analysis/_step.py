@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -89,6 +90,40 @@ class StepResponse:
             arr = np.array(getattr(self, key), dtype=float).ravel()
             arr.setflags(write=False)
             object.__setattr__(self, key, arr)
+
+    def plot(self, ax: Any = None) -> Any:
+        """The response against time, its steady state and settling time marked;
+        on ``ax`` or a new figure (not pyplot's: nothing is shown)."""
+        if ax is None:
+            from .._display import new_axes
+
+            _, ax = new_axes()
+        ax.plot(self.t, self.y)
+        if np.isfinite(self.info.steady_state):
+            ax.axhline(self.info.steady_state, color="0.5", lw=0.8, ls="--")
+        if np.isfinite(self.info.settling_time):
+            ax.axvline(self.info.settling_time, color="C3", lw=0.8, ls=":")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("unit-step response")
+        ax.grid(True, alpha=0.3)
+        return ax
+
+    def _repr_html_(self) -> str:
+        from .._display import figure_html, html_block, html_table
+
+        i = self.info
+        rows = [
+            ["steady state", f"{i.steady_state:.6g}"],
+            ["rise time (10-90 %)", f"{i.rise_time:.6g} s"],
+            ["settling time (2 %)", f"{i.settling_time:.6g} s"],
+            ["overshoot", f"{i.overshoot:.4g} %"],
+            ["peak", f"{i.peak:.6g} at {i.peak_time:.6g} s"],
+        ]
+        return html_block(
+            "step response" + ("" if i.settled else " (not settled)"),
+            html_table(["", ""], rows),
+            figure_html(self.plot().figure),
+        )
 
 
 def _undefined(note: str, steady_state: float = _NAN) -> StepInfo:

@@ -244,6 +244,12 @@ def cmd_analyze(args) -> int:
         print(json.dumps(report.to_dict()))
     else:
         print(report.to_text())
+    if args.poles:
+        from ..analysis._roots import write_csv
+
+        write_csv(Path(args.poles), report.pole_table, report.zero_table)
+        if not args.json:
+            print(f"wrote {args.poles}: every pole and zero, grouped")
     if args.plot:
         from ..analysis._plots import save_analysis_plots
 
@@ -550,6 +556,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="flapping uav: whole cycles the means and amplitudes take (after 3 s)",
     )
     s.add_argument("--plot", metavar="DIR", help="write Bode, step and pole-zero plots here")
+    s.add_argument(
+        "--poles",
+        metavar="FILE.csv",
+        help="every pole and zero, grouped (kind, real, imag, multiplicity, wn, zeta, time)",
+    )
     s.add_argument(
         "--at", action="append", metavar="NAME=VALUE", help="operating point for a nonlinear model"
     )

@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis._roots import GROUP_RTOL  # one rule for repeated roots: the pole tables'
+
 __all__ = ["Mode", "Modes", "modes"]
 
 _BODY = {"body.Mu.p": "surge", "body.Mw.p": "heave", "body.Jq.p": "pitch", "body.theta.q": "pitch"}
@@ -96,7 +98,8 @@ class Modes:
 
     def to_text(self) -> str:
         """One line per mode: name, eigenvalue, frequency, damping, period."""
-        lines = [
+        lines = [*self.headline()]
+        lines += [
             f"{'mode':<34} {'eigenvalue [1/s]':>26} {'omega_n':>10} {'zeta':>8} {'period':>9}  x",
         ]
         for m in self.modes:
@@ -108,6 +111,14 @@ class Modes:
             )
         lines.append(f"({self.n_states} states; omega_n in rad/s)")
         return "\n".join(lines)
+
+    def headline(self) -> list[str]:
+        """The slowest mode, the least damped pair, any on or right of the axis (the
+        pole tables' headline, of every eigenvalue)."""
+        from ..analysis._roots import root_table
+
+        every = [m.eigenvalue for m in self.modes for _ in range(m.multiplicity)]
+        return root_table(every).headline()
 
 
 def _group(state: str) -> str:
@@ -122,7 +133,7 @@ def _group(state: str) -> str:
     return "aero"
 
 
-def modes(model, trim=None, *, rtol: float = 1e-5) -> Modes:
+def modes(model, trim=None, *, rtol: float = GROUP_RTOL) -> Modes:
     """Eigenvalues of ``model`` linearised at ``trim`` (default: its trim), named.
 
     Parameters
@@ -136,6 +147,7 @@ def modes(model, trim=None, *, rtol: float = 1e-5) -> Modes:
     """
     from scipy.linalg import eig
 
+    from ..analysis._roots import snap_real
     from ._trim import trim as find_trim
 
     tr = trim or find_trim(model)
@@ -147,8 +159,9 @@ def modes(model, trim=None, *, rtol: float = 1e-5) -> Modes:
     part /= np.maximum(part.sum(axis=0, keepdims=True), 1e-300)
     idx = {s: i for i, s in enumerate(states)}
     entries = []
-    # rounding leaves a real pole of a large model with an imaginary part of 1e-12
-    lam = np.where(np.abs(lam.imag) <= rtol * np.abs(lam), lam.real + 0j, lam)
+    # rounding leaves a real pole of a large model with an imaginary part of 1e-12:
+    # the grouping of gustwing.analysis's pole tables
+    lam = snap_real(lam)
     for k, ev in enumerate(lam):
         if ev.imag < 0:
             continue  # listed with its conjugate
@@ -185,7 +198,7 @@ def modes(model, trim=None, *, rtol: float = 1e-5) -> Modes:
     out: list[list[Any]] = []
     for name, ev, g, _k in sorted(named, key=lambda e: (e[0], e[1].real, e[1].imag)):
         for o in out:
-            if o[0] == name and abs(o[1] - ev) <= rtol * max(abs(ev), 1e-9):
+            if o[0] == name and abs(o[1] - ev) <= rtol * max(abs(ev), abs(o[1]), 1e-9):
                 o[2] += 1
                 break
         else:
