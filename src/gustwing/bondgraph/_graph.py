@@ -296,6 +296,30 @@ class BondGraph:
         for port, el in component._component_ports.items():
             self._component_ports[pre + port] = pre + el
 
+    # -- notebook display ---------------------------------------------------------
+    def _repr_svg_(self) -> str:
+        """Notebook display: the bond graph, with causal strokes once it builds
+        (without them while it does not: a graph still being assembled)."""
+        import tempfile
+        from pathlib import Path
+
+        from ..errors import GustwingError
+        from ._draw import save_bond_graph
+
+        try:
+            return self.build()._repr_svg_()
+        except GustwingError:
+            pass
+        with tempfile.TemporaryDirectory() as d:
+            path = Path(d) / "graph.svg"
+            save_bond_graph(
+                path,
+                [(e.name, e.kind) for e in self.elements.values()],
+                list(self.bonds),
+                title=f"{self.name} (not built: no causality yet)",
+            )
+            return path.read_text(encoding="utf-8")
+
     # -- checking ---------------------------------------------------------------
     def build(self):
         """Check the graph, assign causality, and return the frozen :class:`Model`.

@@ -293,6 +293,16 @@ class Model:
             signals=self.signals(),
         )
 
+    def _repr_svg_(self) -> str:
+        """Notebook display: the bond graph with half-arrows and causal strokes."""
+        import tempfile
+        from pathlib import Path
+
+        with tempfile.TemporaryDirectory() as d:
+            path = Path(d) / "model.svg"
+            self.draw(path)
+            return path.read_text(encoding="utf-8")
+
     def signals(self) -> list[tuple[str, str]]:
         """Signal links ``(measured element, modulated element)``: what each modulated
         source, MTF or MGY reads (through outputs too), for drawings."""

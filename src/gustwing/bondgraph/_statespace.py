@@ -150,6 +150,58 @@ class StateSpace:
         """The model as one JSON object (see :meth:`to_dict`)."""
         return json.dumps(self.to_dict())
 
+    def _repr_html_(self) -> str:
+        """Notebook display: sizes, names and the poles table."""
+        from .._display import html_block, names_html, roots_html
+        from ..analysis._roots import root_table
+
+        poles = root_table(np.linalg.eigvals(self.A), "poles") if self.A.size else None
+        return html_block(
+            f"state space '{self.name}': {self.n_states} states, {len(self.inputs)} "
+            f"inputs, {len(self.outputs)} outputs",
+            names_html("states", self.states),
+            names_html("inputs", self.inputs),
+            names_html("outputs", self.outputs),
+            roots_html(poles) if poles is not None else "",
+        )
+
+    def _repr_latex_(self) -> str | None:
+        """Notebook display of a small model's equations (up to 6 states, 4 inputs
+        and 4 outputs); None for a larger one (its HTML shows instead)."""
+        if self.n_states > 6 or len(self.inputs) > 4 or len(self.outputs) > 4:
+            return None
+
+        def mat(m: np.ndarray) -> str:
+            if m.size == 0:
+                return r"\varnothing"
+            body = r" \\ ".join(" & ".join(f"{v:.4g}" for v in row) for row in m)
+            return r"\begin{bmatrix}" + body + r"\end{bmatrix}"
+
+        def vec(names) -> str:
+            items = r" \\ ".join(r"\mathrm{" + n.replace("_", r"\_") + "}" for n in names)
+            return r"\begin{bmatrix}" + items + r"\end{bmatrix}"
+
+        x, u, y = vec(self.states), vec(self.inputs), vec(self.outputs)
+        return (
+            r"$\begin{aligned}\frac{d}{dt}"
+            + x
+            + " &= "
+            + mat(self.A)
+            + x
+            + " + "
+            + mat(self.B)
+            + u
+            + r" \\ "
+            + y
+            + " &= "
+            + mat(self.C)
+            + x
+            + " + "
+            + mat(self.D)
+            + u
+            + r"\end{aligned}$"
+        )
+
     def __str__(self) -> str:
         def block(title: str, mat: np.ndarray, rows: tuple[str, ...], cols: tuple[str, ...]) -> str:
             if mat.size == 0:

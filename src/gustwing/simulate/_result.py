@@ -149,6 +149,20 @@ class SimulationResult:
             raise
         return path
 
+    def _repr_html_(self) -> str:
+        """Notebook display: what was run, the names, and a plot of (up to six) outputs."""
+        from .._display import figure_html, html_block, names_html
+
+        shown = (self.outputs or self.states)[:6]
+        return html_block(
+            f"simulation of '{self.name}': {self.t.size} samples from {self.t[0]:g} to "
+            f"{self.t[-1]:g} s ({self.method})",
+            names_html("outputs", self.outputs),
+            names_html("states", self.states),
+            names_html("inputs", self.inputs),
+            figure_html(self.plot(names=shown).figure) if shown else "",
+        )
+
     def plot(self, ax: Axes | None = None, names: Sequence[str] | None = None) -> Axes:
         """Plot time histories against time.
 

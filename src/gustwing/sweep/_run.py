@@ -77,6 +77,29 @@ class SweepResult:
     elapsed: float
     summary: dict
 
+    def _repr_html_(self) -> str:
+        from .._display import html_block, html_table
+
+        rows = [
+            ["cases", self.total],
+            ["computed by this run", self.computed],
+            ["found done", self.skipped],
+            ["wall time", f"{self.elapsed:.3g} s"],
+            ["folder", str(self.out_dir)],
+        ]
+        outs = self.summary.get("outputs", {}) if isinstance(self.summary, dict) else {}
+        stats = []
+        for name, d in outs.items():
+            for stat in ("peak", "rms"):
+                if isinstance(d, dict) and stat in d:
+                    v = d[stat]
+                    stats.append([name, stat, v.get("mean"), v.get("std"), v.get("max")])
+        return html_block(
+            "sweep" + ("" if self.complete else " (incomplete)"),
+            html_table(["", ""], rows),
+            html_table(["output", "statistic", "mean", "std", "max"], stats) if stats else "",
+        )
+
     @property
     def complete(self) -> bool:
         """True if every case of the specification is done."""
