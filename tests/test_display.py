@@ -94,3 +94,37 @@ def test_the_example_notebook_runs_and_shows_everything() -> None:
     fig16 = next(o for o in code[-1].outputs if o.output_type == "execute_result")
     assert "poles (134, 17 distinct)" in fig16["data"]["text/html"]
     assert "data:image/png;base64," in fig16["data"]["text/html"]
+
+
+def test_designs_sweeps_and_the_reproduction_summarise_themselves(tmp_path) -> None:
+    from gustwing.control import local, plant
+    from gustwing.experiments._compare import Row
+    from gustwing.experiments._reproduce import Reproduction
+    from gustwing.models import builtin, default_parameters
+    from gustwing.sweep._run import SweepResult
+
+    ss = builtin("feather", default_parameters().updated({"K_ctl": 0.0})).build().statespace()
+    p = plant(
+        ss,
+        disturbances=["gust"],
+        controls=["i_cmd"],
+        measurements=["V_ctl"],
+        performance=["theta"],
+        noise=0.01,
+    )
+    html = local(p, gain=0.05)._repr_html_()
+    assert "local design" in html and "disk margin" in html and "i_cmd" in html
+    summary = {
+        "count": 2,
+        "complete": True,
+        "outputs": {"theta": {"peak": {"mean": 0.1, "std": 0.01, "max": 0.11}}},
+    }
+    html = SweepResult(tmp_path, 2, 2, 0, 1.5, summary)._repr_html_()
+    assert "cases" in html and "theta" in html and "0.11" in html
+    rows = (
+        Row("a", "force", "N", 8.1, 8.1, "calibrated", ""),
+        Row("b", "angle", "rad", 1.0, 1.5, "predicted", "off"),
+    )
+    rep = Reproduction(rows, (), None, None, None, default_parameters(), (), 1.0)
+    html = rep._repr_html_()
+    assert "1 of 1 calibrated numbers" in html and "<td>b</td>" in html

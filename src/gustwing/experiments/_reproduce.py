@@ -73,6 +73,18 @@ class Reproduction:
         """The comparison as JSON-ready rows."""
         return [r.to_dict() for r in self.rows]
 
+    def _repr_html_(self) -> str:
+        """Notebook display: the summary, and every number beside the paper's."""
+        from .._display import esc, html_block, html_table
+        from ._report import _HEAD, _summary, _table_rows
+
+        summary = "".join(f"<li>{esc(s)}</li>" for s in _summary(list(self.rows)))
+        return html_block(
+            f"reproduction of the paper ({self.elapsed:.1f} s, {len(self.files)} files)",
+            f"<ul>{summary}</ul>",
+            html_table(_HEAD[:7], [r[:7] for r in _table_rows(list(self.rows))]),
+        )
+
 
 def _csv(path: Path, header: list[str], cols: list[np.ndarray]) -> Path:
     data = np.column_stack(cols)
