@@ -188,11 +188,13 @@ class ControlStudy:
         lines += [
             "",
             f"The paper's law {verb(cp)} the load factor's RMS ({cp:+.1f} %) and "
-            f"{verb(mp)} the root moment's ({mp:+.1f} %), its flaps' RMS "
+            f"{'' if verb(mp) == verb(cp) else verb(mp) + ' '}the root moment's "
+            f"({mp:+.1f} %), its flaps' RMS "
             f"{paper.rms['flap']:.2f} rad against the passive feathers' "
             f"{self.row('passive').rms['flap']:.2f} rad; the best designed controller here "
             f"({NAMES[best.key]}) {verb(cb)} the load factor's RMS ({cb:+.1f} %) and "
-            f"{verb(mb)} the root moment's ({mb:+.1f} %), its flaps' RMS "
+            f"{'' if verb(mb) == verb(cb) else verb(mb) + ' '}the root moment's "
+            f"({mb:+.1f} %), its flaps' RMS "
             f"{best.rms['flap']:.2f} rad. Linearised at the trim, where every feather is "
             "shut, the GMS's relief (the bilinear gust share of an open feather, "
             "proportional to its angle times the gust) is zero to first order: what a "
