@@ -42,8 +42,8 @@ def names_html(label: str, names: Sequence[str]) -> str:
 
 
 def roots_html(table) -> str:
-    """A :class:`~gustwing.analysis._roots.RootTable`: its headline and rows."""
-    from .analysis._roots import SHOWN
+    """A :class:`~gustwing._roots.RootTable`: its headline and rows."""
+    from ._roots import SHOWN
 
     shown = 2 * SHOWN.get(table.kind, 12)  # a notebook has room for more
     head = "".join(f"<li>{esc(h)}</li>" for h in table.headline())

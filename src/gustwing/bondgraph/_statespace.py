@@ -153,7 +153,7 @@ class StateSpace:
     def _repr_html_(self) -> str:
         """Notebook display: sizes, names and the poles table."""
         from .._display import html_block, names_html, roots_html
-        from ..analysis._roots import root_table
+        from .._roots import root_table
 
         poles = root_table(np.linalg.eigvals(self.A), "poles") if self.A.size else None
         return html_block(

@@ -330,6 +330,24 @@ def cmd_models(args) -> int:
 def cmd_export(args) -> int:
     from ..bondgraph import to_toml
 
+    if (args.out is None) == (args.fmu is None):
+        raise InputError("export: give --out FILE.toml (a model file) or --fmu FILE.fmu (an FMU)")
+    if args.fmu is not None:
+        if args.fmi != "2":
+            raise InputError(
+                f"export: --fmi {args.fmi}: this gustwing writes FMI 2.0 FMUs (--fmi 2), "
+                "which every checking tool imports; FMI 3.0 is not written yet"
+            )
+        from ..fmi import export_fmu
+
+        model = _load(args)
+        export_fmu(model, args.fmu, kind=args.kind)
+        kind = "Model Exchange" if args.kind == "me" else "Co-Simulation"
+        print(
+            f"wrote {args.fmu}: FMI 2.0 {kind}, {len(model.states)} states, "
+            f"{len(model.inputs)} inputs, {len(model.output_names)} outputs"
+        )
+        return 0
     bg = _graph(args)
     bg.build()  # check it before writing anything
     _write_text(Path(args.out), to_toml(bg))
@@ -618,9 +636,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--params", action="append", metavar="FILE.toml")
     s.set_defaults(fn=cmd_models)
 
-    s = sub.add_parser("export", parents=[common], help="write a model as a model file")
+    s = sub.add_parser("export", parents=[common], help="write a model as a model file or an FMU")
     s.add_argument("model", help=model_help)
-    s.add_argument("--out", required=True, metavar="FILE.toml")
+    s.add_argument("--out", metavar="FILE.toml", help="a model file")
+    s.add_argument("--fmu", metavar="FILE.fmu", help="an FMU (FMI 2.0 Model Exchange)")
+    s.add_argument("--fmi", default="2", choices=("2", "3"), help="FMI version (2)")
+    s.add_argument(
+        "--kind",
+        default="me",
+        choices=("me", "cs"),
+        help="model exchange (me) or co-simulation, a solver inside (cs)",
+    )
     s.set_defaults(fn=cmd_export)
 
     s = sub.add_parser("calibrate", help="fit the parameters the paper leaves out")

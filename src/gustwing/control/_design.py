@@ -361,14 +361,15 @@ def _hinfsyn(sys, n_y: int, n_u: int):
     """``(controller, gamma)``: Slycot's SB10AD finds the optimal gamma (bisection and
     scan, as ``control.hinfsyn`` calls it), SB10FD the central controller at the
     first of :data:`GAMMA_FACTORS` times it whose Riccati equations are solved with
-    every reciprocal condition above :data:`RCOND_MIN`."""
+    every reciprocal condition above :data:`RCOND_MIN` (failing that, the best
+    conditioned of them)."""
     import control
     from slycot import sb10ad, sb10fd
 
     a, b, c, d = (np.asarray(getattr(sys, k), dtype=float) for k in "ABCD")
     dims = (a.shape[0], b.shape[1], c.shape[0], n_u, n_y)
     g_opt = float(sb10ad(*dims, 1e100, a, b, c, d)[0])
-    why = "no gamma tried"
+    why, best = "no gamma tried", None
     for f in GAMMA_FACTORS:
         try:
             ak, bk, ck, dk, rcond = sb10fd(*dims, f * g_opt, a, b, c, d)
@@ -377,8 +378,14 @@ def _hinfsyn(sys, n_y: int, n_u: int):
             continue
         if np.min(rcond) > RCOND_MIN:
             return control.ss(ak, bk, ck, dk), f * g_opt
-        why = f"reciprocal condition {np.min(rcond):.2g} at {f:g} times the optimal gamma"
-    raise ValueError(f"no well-conditioned central controller up to 3 gamma_opt ({why})")
+        if best is None or np.min(rcond) > best[0]:
+            best = (float(np.min(rcond)), control.ss(ak, bk, ck, dk), f * g_opt)
+    if best is not None:
+        # none well conditioned (a plant with nearly uncontrollable modes: the uav
+        # weighed on its loads alone): the best conditioned one; the full closed
+        # loop's stability is checked after
+        return best[1], best[2]
+    raise ValueError(f"no central controller up to 3 gamma_opt ({why})")
 
 
 def _synthesis(p: Plant, which: str, order: int | None) -> tuple[StateSpace, float | None]:
