@@ -39,6 +39,7 @@ def test_a_state_space_shows_its_names_poles_and_equations(msd) -> None:
     assert "2 states" in html and "<code>F</code>" in html and "poles (2, 1 distinct)" in html
     tex = ss._repr_latex_()
     assert tex.startswith("$") and r"\frac{d}{dt}" in tex and "bmatrix" in tex
+    assert r"\mathrm{M.p}" in tex and r"\frac{d}{dt}" in html  # the HTML carries it too
 
 
 def test_a_large_state_space_shows_no_equations() -> None:
@@ -66,7 +67,8 @@ def test_results_summarise_themselves_with_their_plot(msd) -> None:
 def test_nothing_draws_at_import() -> None:
     code = (
         "import sys, gustwing, gustwing.bondgraph, gustwing.simulate, gustwing.analysis, "
-        "gustwing.control\nprint('matplotlib' in sys.modules)"
+        "gustwing.control, gustwing.fmi, gustwing.flight, gustwing.sweep, gustwing.experiments"
+        "\nprint('matplotlib' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

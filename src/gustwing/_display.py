@@ -53,7 +53,7 @@ def roots_html(table) -> str:
             f"×{r.multiplicity}" if r.multiplicity > 1 else "",
             f"{r.wn:.4g}",
             f"{r.zeta:.3g}",
-            ("period " if r.imag else "time constant ") + f"{r.time:.4g} s",
+            r.time_text(table.kind),
         ]
         for r in table.rows[:shown]
     ]

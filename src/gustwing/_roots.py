@@ -32,7 +32,7 @@ import numpy as np
 
 __all__ = ["RootRow", "RootTable", "root_table", "same_root", "snap_real", "write_csv"]
 
-REAL_RTOL = 1e-9
+REAL_RTOL = 1e-6  # above sqrt(eps): a defective repeated real root splits by that much
 GROUP_RTOL = 1e-5
 AXIS_RTOL = 1e-10
 ATOL = 1e-12
@@ -71,10 +71,21 @@ class RootRow:
             return f"{self.real:.6g} ± {self.imag:.6g}j"
         return f"{self.real:.6g}"
 
-    def text(self, kind: str = "poles") -> str:
-        times = ("period" if self.imag else "time constant") + f" {self.time:.4g} s"
+    def time_text(self, kind: str = "poles") -> str:
+        """``time constant`` (decay), ``grows e-fold in`` (unstable), the period of a
+        pair; ``integrator`` / ``at the origin`` for a root at zero."""
         if not self.imag and self.real == 0:
-            times = "integrator" if kind == "poles" else "at the origin"
+            return "integrator" if kind == "poles" else "at the origin"
+        if self.real > 0:
+            decay = f"grows e-fold in {1.0 / self.real:.4g} s"
+        elif self.real < 0:
+            decay = f"time constant {-1.0 / self.real:.4g} s"
+        else:
+            decay = "undamped"
+        return decay + (f", period {self.time:.4g} s" if self.imag else "")
+
+    def text(self, kind: str = "poles") -> str:
+        times = self.time_text(kind)
         mult = f"  ×{self.multiplicity}" if self.multiplicity > 1 else ""
         return f"{self.value():<28}{mult:<6} wn {self.wn:<10.4g} zeta {self.zeta:<8.3g} {times}"
 
@@ -101,7 +112,11 @@ class RootTable:
     count: int  # every root, with multiplicity and both members of a pair
     scale: float  # the largest |root| (for the axis tolerance)
 
+    axis_tol: float = math.nan  # a root within this of the axis is on it (nan: AXIS_RTOL)
+
     def _axis(self) -> float:
+        if math.isfinite(self.axis_tol):
+            return self.axis_tol
         return AXIS_RTOL * max(self.scale, 1.0)
 
     def headline(self) -> list[str]:
@@ -115,7 +130,7 @@ class RootTable:
             stable = [r for r in self.rows if r.real < -tol]
             bad = [r for r in self.rows if r.real >= -tol]
             if stable:
-                out.append(f"slowest pole: {stable[0].value()} ({_time(stable[0])})")
+                out.append(f"slowest pole: {stable[0].value()} ({stable[0].time_text()})")
             pairs = [r for r in stable if r.imag]
             if pairs:
                 p = min(pairs, key=lambda r: r.zeta)
@@ -178,10 +193,6 @@ class RootTable:
         ]
 
 
-def _time(r: RootRow) -> str:
-    return ("period" if r.imag else "time constant") + f" {r.time:.4g} s"
-
-
 def snap_real(values) -> np.ndarray:
     """The roots with an imaginary part below ``REAL_RTOL`` of their size (or
     ``ATOL``) made real: what rounding leaves of a real root."""
@@ -195,14 +206,24 @@ def same_root(a: complex, b: complex) -> bool:
     return abs(a - b) <= GROUP_RTOL * max(abs(a), abs(b), ATOL)
 
 
-def root_table(values, kind: str = "poles") -> RootTable:
-    """Group the roots ``values`` (complex, conjugates included) into a table."""
+def root_table(
+    values, kind: str = "poles", *, axis_tol: float | None = None, scale: float | None = None
+) -> RootTable:
+    """Group the roots ``values`` (complex, conjugates included) into a table.
+
+    ``axis_tol``: a root this close to the imaginary axis is on it, and this close
+    to the origin at it (default ``AXIS_RTOL`` of ``scale``, the largest root's
+    size unless given: a model's zeros are best judged on its poles' scale, as a
+    zero at 1e9 would otherwise pull a real one at -0.01 to the origin).
+    """
     v = snap_real(values)
+    size = float(np.max(np.abs(v))) if v.size else 0.0
+    scale = size if scale is None else float(scale)
+    tol = AXIS_RTOL * max(scale, 1.0) if axis_tol is None else float(axis_tol)
     if v.size == 0:
-        return RootTable(kind, (), 0, 0.0)
-    scale = float(np.max(np.abs(v)))
+        return RootTable(kind, (), 0, scale, tol)
     # a root this close to the origin is at it (a PZT's derivative zero)
-    v = np.where(np.abs(v) <= AXIS_RTOL * max(scale, 1.0), 0j, v)
+    v = np.where(np.abs(v) <= tol, 0j, v)
     rows: list[list] = []  # [root in the upper half plane, count]
     for z in sorted((z for z in v if z.imag >= 0), key=lambda z: (-z.real, z.imag)):
         for row in rows:
@@ -213,7 +234,7 @@ def root_table(values, kind: str = "poles") -> RootTable:
             rows.append([z, 1])
     out = tuple(RootRow(float(z.real), float(z.imag), int(c)) for z, c in rows)
     out = tuple(sorted(out, key=lambda x: (-x.real, x.imag)))
-    return RootTable(kind, out, int(v.size), scale)
+    return RootTable(kind, out, int(v.size), scale, tol)
 
 
 def write_csv(path: str | Path, *tables: RootTable) -> Path:

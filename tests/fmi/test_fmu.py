@@ -186,3 +186,60 @@ def test_no_c_compiler_is_one_line(tmp_path, capsys, monkeypatch) -> None:
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no C compiler 'no-such-compiler-gustwing'" in err
     assert not list(tmp_path.iterdir())
+
+
+def test_the_co_simulation_solver_controls_its_error(tmp_path) -> None:
+    """One 10 s communication step: the integrator chooses its own steps, and its
+    error follows the tolerance asked (rtol 1e-4 against 1e-10)."""
+    model = load_model(EXAMPLES_DIR / "duffing.toml")
+    fmu = export_fmu(model, tmp_path / "cs.fmu", kind="cs")
+    ref = simulate(model, {"F": 1.0}, t_end=10.0, dt=10.0, rtol=1e-12, atol=1e-14)
+    errs = {}
+    for rtol in (1e-4, 1e-10):
+        inp = np.array([(0.0, 1.0), (10.0, 1.0)], dtype=[("time", float), ("F", float)])
+        got = fmpy.simulate_fmu(
+            str(fmu),
+            stop_time=10.0,
+            output_interval=10.0,
+            input=inp,
+            output=["x"],
+            relative_tolerance=rtol,
+        )
+        errs[rtol] = abs(got["x"][-1] - ref["x"][-1])
+    assert errs[1e-10] < 1e-7 < errs[1e-4] < 1e-2, errs
+
+
+def test_parameters_are_fixed_after_initialisation_and_fmus_share_a_process(tmp_path) -> None:
+    import ctypes
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Model
+
+    def load(model, name):
+        path = export_fmu(model, tmp_path / f"{name}.fmu")
+        md = read_model_description(str(path))
+        fmu = FMU2Model(
+            guid=md.guid,
+            unzipDirectory=extract(str(path)),
+            modelIdentifier=md.modelExchange.modelIdentifier,
+            instanceName=name,
+        )
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        return fmu, {v.name: v.valueReference for v in md.modelVariables}
+
+    msd = load_model(EXAMPLES_DIR / "mass_spring_damper.toml")
+    duf = load_model(EXAMPLES_DIR / "duffing.toml")
+    a, va = load(msd, "msd")
+    b, vb = load(duf, "duffing")
+    x = np.array([0.3, -0.2])
+    for fmu, vr, model in ((a, va, msd), (b, vb, duf)):
+        fmu.setReal([vr["F"]], [0.7])
+        fmu.setContinuousStates(x.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), 2)
+        dx = np.zeros(2)
+        fmu.getDerivatives(dx.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), 2)
+        assert np.allclose(dx, model.rhs(0.0, x, np.array([0.7])), rtol=1e-14)
+    with pytest.raises(Exception, match="fmi2SetReal|Error"):
+        a.setReal([va["m"]], [4.0])

@@ -75,6 +75,7 @@ class AnalysisReport:
     step: StepInfo
     stable: bool
     dc_gain_note: str = ""
+    axis_tol: float = math.nan  # the stability test's: a pole within it is on the axis
 
     def __post_init__(self) -> None:
         for key in ("poles", "zeros"):
@@ -85,12 +86,16 @@ class AnalysisReport:
     @property
     def pole_table(self) -> RootTable:
         """The poles grouped: real where real, repeats counted, slowest first."""
-        return root_table(self.poles, "poles")
+        return root_table(self.poles, "poles", axis_tol=self._tol())
 
     @property
     def zero_table(self) -> RootTable:
         """The zeros grouped, with a note for one at the origin or in the RHP."""
-        return root_table(self.zeros, "zeros")
+        scale = float(np.max(np.abs(self.poles))) if self.poles.size else None
+        return root_table(self.zeros, "zeros", axis_tol=self._tol(), scale=scale)
+
+    def _tol(self) -> float | None:
+        return self.axis_tol if math.isfinite(self.axis_tol) else None
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dictionary (``json.dumps(..., allow_nan=False)`` accepts it).
@@ -200,4 +205,6 @@ def analyze(
     gain, note = _dc_gain(ch)
     stable = bool((p.real < -_stability_tol(ss.A)).all())
     step = step_response(ss, input, output, t_end=t_end).info
-    return AnalysisReport(input, output, ss.n_states, p, ch.zeros, gain, step, stable, note)
+    return AnalysisReport(
+        input, output, ss.n_states, p, ch.zeros, gain, step, stable, note, _stability_tol(ss.A)
+    )

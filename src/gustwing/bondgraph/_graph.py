@@ -297,7 +297,7 @@ class BondGraph:
             self._component_ports[pre + port] = pre + el
 
     # -- notebook display ---------------------------------------------------------
-    def _repr_svg_(self) -> str:
+    def _repr_svg_(self) -> str | None:
         """Notebook display: the bond graph, with causal strokes once it builds
         (without them while it does not: a graph still being assembled)."""
         import tempfile
@@ -310,15 +310,18 @@ class BondGraph:
             return self.build()._repr_svg_()
         except GustwingError:
             pass
-        with tempfile.TemporaryDirectory() as d:
-            path = Path(d) / "graph.svg"
-            save_bond_graph(
-                path,
-                [(e.name, e.kind) for e in self.elements.values()],
-                list(self.bonds),
-                title=f"{self.name} (not built: no causality yet)",
-            )
-            return path.read_text(encoding="utf-8")
+        try:
+            with tempfile.TemporaryDirectory() as d:
+                path = Path(d) / "graph.svg"
+                save_bond_graph(
+                    path,
+                    [(e.name, e.kind) for e in self.elements.values()],
+                    list(self.bonds),
+                    title=f"{self.name} (not built: no causality yet)",
+                )
+                return path.read_text(encoding="utf-8")
+        except GustwingError:
+            return None  # nothing drawable yet: the notebook shows the repr
 
     # -- checking ---------------------------------------------------------------
     def build(self):

@@ -156,6 +156,10 @@ class StateSpace:
         from .._roots import root_table
 
         poles = root_table(np.linalg.eigvals(self.A), "poles") if self.A.size else None
+        tex = self._repr_latex_()
+        # notebooks show the HTML of an object that has both: the equations go in it
+        # too, typeset by the notebook's MathJax
+        eq = "<p>$" + tex.strip("$") + "$</p>" if tex else ""
         return html_block(
             f"state space '{self.name}': {self.n_states} states, {len(self.inputs)} "
             f"inputs, {len(self.outputs)} outputs",
@@ -163,6 +167,7 @@ class StateSpace:
             names_html("inputs", self.inputs),
             names_html("outputs", self.outputs),
             roots_html(poles) if poles is not None else "",
+            eq,
         )
 
     def _repr_latex_(self) -> str | None:
@@ -171,14 +176,28 @@ class StateSpace:
         if self.n_states > 6 or len(self.inputs) > 4 or len(self.outputs) > 4:
             return None
 
+        if self.n_states == 0 or not self.inputs or not self.outputs:
+            return None
+
+        def num(v: float) -> str:
+            text = f"{v:.4g}"
+            if "e" in text:
+                mant, exp = text.split("e")
+                text = mant + r" \times 10^{" + str(int(exp)) + "}"
+            return text
+
         def mat(m: np.ndarray) -> str:
-            if m.size == 0:
-                return r"\varnothing"
-            body = r" \\ ".join(" & ".join(f"{v:.4g}" for v in row) for row in m)
+            body = r" \\ ".join(" & ".join(num(v) for v in row) for row in m)
             return r"\begin{bmatrix}" + body + r"\end{bmatrix}"
 
+        special = {c: "\\" + c for c in "#%&{}$_"}
+        special.update({"^": r"\^{}", "\\": r"\backslash{}", "~": r"\sim{}"})
+
+        def name(n: str) -> str:
+            return r"\mathrm{" + "".join(special.get(c, c) for c in n) + "}"
+
         def vec(names) -> str:
-            items = r" \\ ".join(r"\mathrm{" + n.replace("_", r"\_") + "}" for n in names)
+            items = r" \\ ".join(name(n) for n in names)
             return r"\begin{bmatrix}" + items + r"\end{bmatrix}"
 
         x, u, y = vec(self.states), vec(self.inputs), vec(self.outputs)

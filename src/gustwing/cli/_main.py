@@ -234,6 +234,9 @@ def cmd_analyze(args) -> int:
     if "flap.env_acc" in model.inputs:
         from ._flight import cycle_report
 
+        if args.poles:
+            raise InputError("--poles: the flapping uav has cycles, not poles (its glide has)")
+
         return cycle_report(args, model)
     for opt in ("input", "output"):
         if not getattr(args, opt):
@@ -639,7 +642,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("export", parents=[common], help="write a model as a model file or an FMU")
     s.add_argument("model", help=model_help)
     s.add_argument("--out", metavar="FILE.toml", help="a model file")
-    s.add_argument("--fmu", metavar="FILE.fmu", help="an FMU (FMI 2.0 Model Exchange)")
+    s.add_argument("--fmu", metavar="FILE.fmu", help="an FMU (FMI 2.0; --kind me or cs)")
     s.add_argument("--fmi", default="2", choices=("2", "3"), help="FMI version (2)")
     s.add_argument(
         "--kind",

@@ -1,8 +1,9 @@
 """FMI export: a gustwing model as an FMU that other tools run (issue 14).
 
-:func:`export_fmu` writes an FMI 2.0 Model Exchange FMU: the model's compiled
-functions as C (CasADi's code generator), the FMI interface around them,
-compiled for this platform, with the C sources inside.
+:func:`export_fmu` writes an FMI 2.0 FMU, Model Exchange or Co-Simulation (an
+adaptive Dormand-Prince integrator inside): the model's compiled functions as C
+(CasADi's code generator), the FMI interface around them, compiled for this
+platform, with the C sources inside.
 """
 
 from typing import TYPE_CHECKING

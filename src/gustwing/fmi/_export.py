@@ -1,4 +1,4 @@
-"""Export a gustwing model as an FMI 2.0 Model Exchange FMU.
+"""Export a gustwing model as an FMI 2.0 FMU (Model Exchange or Co-Simulation).
 
 The model's compiled functions (:mod:`gustwing.bondgraph._compiled`: the
 parameter pre-computation ``pre``/``ext`` and the hot ``rhs``/``output``) are
@@ -10,7 +10,8 @@ rebuilt for another platform).
 
 The FMU's variables: every parameter the model's structure uses (causality
 ``parameter``, variability ``fixed``: settable before initialisation, with its
-unit and description from the parameter table), every input (``input``, start
+unit and description from the parameter table; one gustwing derives from
+others is a ``local`` constant), every input (``input``, start
 0), every output (``output``), every state (``local``, start 0) and its
 derivative ``der(state)``. Constant sources of the bond graph stay constants.
 """
@@ -47,7 +48,7 @@ def platform_folder() -> str:
 
 def _identifier(name: str) -> str:
     """A C identifier from the model's name (``mass-spring-damper`` -> ``mass_spring_damper``)."""
-    out = "".join(ch if ch.isalnum() else "_" for ch in name) or "model"
+    out = "".join(ch if ch.isascii() and ch.isalnum() else "_" for ch in name) or "model"
     return out if not out[0].isdigit() else "m_" + out
 
 
@@ -82,15 +83,22 @@ def _model_c(cm, folder: Path) -> str:
     return "model.c"
 
 
+def _derived(p) -> bool:
+    """A parameter gustwing computes from others (``source = "derived"``)."""
+    return getattr(p, "source", "") == "derived"
+
+
 def _description(model, cm, prog, ident: str, guid: str, kind: str = "me") -> str:
     """``modelDescription.xml`` (FMI 2.0)."""
     from .. import __version__
 
     params = model.parameters
     rows: list[str] = []
+    names: list[str] = []
     units: set[str] = set()
 
     def var(name, vr, causality, variability, real, description="", initial=None):
+        names.append(name)
         extra = f" initial={quoteattr(initial)}" if initial else ""
         desc = f" description={quoteattr(description)}" if description else ""
         rows.append(
@@ -107,7 +115,11 @@ def _description(model, cm, prog, ident: str, guid: str, kind: str = "me") -> st
         if unit:
             units.add(unit)
             attr += f" unit={quoteattr(unit)}"
-        var(n, vr, "parameter", "fixed", attr, getattr(p, "description", "") or "", "exact")
+        desc = getattr(p, "description", "") or ""
+        if _derived(p):  # computed from others by gustwing: a constant of the FMU
+            var(n, vr, "local", "constant", attr, f"derived: {desc}", "exact")
+        else:
+            var(n, vr, "parameter", "fixed", attr, desc, "exact")
         vr += 1
     for n in cm.inputs:
         var(n, vr, "input", "continuous", ' start="0"')
@@ -124,7 +136,6 @@ def _description(model, cm, prog, ident: str, guid: str, kind: str = "me") -> st
     for i, n in enumerate(cm.states):
         var(f"der({n})", vr, "local", "continuous", f' derivative="{first_state + i}"')
         vr += 1
-    names = [r.split('name="', 1)[1].split('"', 1)[0] for r in rows]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise ModelError(f"fmu: a variable name is used twice: {dup[0]}")
@@ -217,7 +228,7 @@ def export_fmu(
         model_c = _model_c(cm, src)
         (src / "fmu.c").write_text(
             C_SOURCE.format(
-                name=model.name,
+                name=model.name.replace("*/", "* /"),
                 version=__version__,
                 model_c=model_c,
                 model_id=ident,
@@ -234,6 +245,10 @@ def export_fmu(
                 c=_numbers(prog.c),
                 k=_numbers(prog.k),
                 guid=guid,
+                settable=", ".join(
+                    "0" if _derived(model.parameters.get(n)) else "1" for n in prog.params
+                )
+                or "0",
             ),
             encoding="utf-8",
         )
@@ -243,7 +258,10 @@ def export_fmu(
         bins = t / "binaries" / platform_folder()
         bins.mkdir(parents=True)
         ext = {"linux": ".so", "darwin": ".dylib", "win": ".dll"}[platform_folder()[:-2]]
-        cmd = [cc, "-shared", "-fPIC", "-O1", "-o", str(bins / (ident + ext))]
+        # only the fmi2 entry points leave the library: two gustwing FMUs in one
+        # process must not share gw_rhs (CasADi's export macro emptied, the rest hidden)
+        cmd = [cc, "-shared", "-fPIC", "-O1", "-fvisibility=hidden", "-DCASADI_SYMBOL_EXPORT="]
+        cmd += ["-o", str(bins / (ident + ext))]
         cmd += [str(src / "fmu.c"), str(src / model_c), "-lm"]
         done = subprocess.run(cmd, capture_output=True, text=True)
         if done.returncode != 0:

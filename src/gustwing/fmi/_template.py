@@ -97,6 +97,8 @@ static const double P0[NP + 1] = {{ {p0} }};
 static const double X0[NX + 1] = {{ {x0} }};
 static const double CC[NC + 1] = {{ {c} }};
 static const double KK[NK + 1] = {{ {k} }};
+/* 1: a parameter the importer may set (before initialisation); 0: derived from others */
+static const int SETTABLE[NP + 1] = {{ {settable} }};
 static const char* GUID = "{guid}";
 
 typedef struct {{
@@ -110,6 +112,7 @@ typedef struct {{
   fmi2CallbackFunctions cb;
   char name[256];
   double rtol, atol, h;  /* co-simulation: the solver's tolerances, its last step */
+  int initialized;       /* past fmi2ExitInitializationMode: parameters are fixed */
   double k[7][NX + 1], xs[NX + 1], xn[NX + 1];
 }} Inst;
 
@@ -129,8 +132,6 @@ static void work(gw_int* na, gw_int* nr, gw_int* nw, gw_int* niw) {{
 }}
 
 static int coefficients(Inst* m) {{
-  double loops[1];
-  (void)loops;
   m->arg[0] = m->p; m->arg[1] = CC; m->arg[2] = KK;
   m->res[0] = m->q; m->res[1] = 0;
   if (gw_pre(m->arg, m->res, m->iw, m->w, 0)) return 1;
@@ -202,6 +203,7 @@ GW_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {{ (void)c; re
 
 GW_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {{
   Inst* m = (Inst*)c;
+  m->initialized = 1;
   if (coefficients(m)) {{
     say(m, fmi2Error, "the parameters give no coefficients");
     return fmi2Error;
@@ -217,6 +219,7 @@ GW_EXPORT fmi2Status fmi2Reset(fmi2Component c) {{
   memcpy(m->x, X0, sizeof(double) * NX);
   memset(m->u, 0, sizeof(double) * (NU + 1));
   m->t = 0.0;
+  m->rtol = 1e-8; m->atol = 1e-10; m->h = 0.0; m->initialized = 0;
   return coefficients(m) ? fmi2Error : fmi2OK;
 }}
 
@@ -241,12 +244,27 @@ GW_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[],
   Inst* m = (Inst*)c;
   size_t i;
   int params = 0;
+  for (i = 0; i < n; i++) {{  /* check every reference first: nothing half-applied */
+    unsigned int v = vr[i];
+    if (v < VR_U) {{
+      if (!SETTABLE[v]) {{
+        say(m, fmi2Error, "fmi2SetReal: a derived parameter (computed from others)");
+        return fmi2Error;
+      }}
+      if (m->initialized) {{
+        say(m, fmi2Error, "fmi2SetReal: parameters are fixed after initialisation");
+        return fmi2Error;
+      }}
+    }} else if (v >= VR_U + NU && !(v >= VR_X && v < VR_DX)) {{
+      say(m, fmi2Error, "fmi2SetReal: not a parameter, input or state");
+      return fmi2Error;
+    }}
+  }}
   for (i = 0; i < n; i++) {{
     unsigned int v = vr[i];
     if (v < VR_U) {{ m->p[v] = value[i]; params = 1; }}
     else if (v < VR_Y) m->u[v - VR_U] = value[i];
-    else if (v >= VR_X && v < VR_DX) m->x[v - VR_X] = value[i];
-    else {{ say(m, fmi2Error, "fmi2SetReal: not a parameter, input or state"); return fmi2Error; }}
+    else m->x[v - VR_X] = value[i];
   }}
   m->fresh = 0;
   if (params && coefficients(m)) return fmi2Error;
@@ -337,11 +355,12 @@ static int dopri(Inst* m, double t0, double t1) {{
   double t = t0, h = m->h > 0 ? m->h : (t1 - t0) / 100;
   long steps = 0;
   int i, j, s;
-  if (NX == 0) {{ m->t = t1; return 0; }}
+  if (NX == 0) {{ m->t = t1; m->fresh = 0; return 0; }}
   f_at(m, t, m->x, m->k[0]);
   while (t < t1) {{
-    double err = 0;
+    double err = 0, hs;
     if (t + h > t1) h = t1 - t;
+    hs = h;
     for (s = 1; s < 7; s++) {{
       for (i = 0; i < NX; i++) {{
         double acc = m->x[i];
@@ -359,15 +378,20 @@ static int dopri(Inst* m, double t0, double t1) {{
       err += (h * e / sc) * (h * e / sc);
     }}
     err = sqrt(err / NX);
-    if (err <= 1.0) {{
-      t += h;
-      memcpy(m->x, m->xn, sizeof(double) * NX);
-      memcpy(m->k[0], m->k[6], sizeof(double) * NX);
+    if (!isfinite(err)) {{  /* a NaN or an overflow at a trial point: a smaller step */
+      h *= 0.2;
+    }} else {{
+      if (err <= 1.0) {{
+        t += h;
+        memcpy(m->x, m->xn, sizeof(double) * NX);
+        memcpy(m->k[0], m->k[6], sizeof(double) * NX);
+        if (h == hs) m->h = h;  /* not a step cut short by t1: the next one's start */
+      }}
+      h *= err > 0 ? fmin(5.0, fmax(0.2, 0.9 * pow(err, -0.2))) : 5.0;
     }}
-    h *= err > 0 ? fmin(5.0, fmax(0.2, 0.9 * pow(err, -0.2))) : 5.0;
-    if (++steps > 100000000L || h < 1e-14 * (fabs(t) + 1.0)) return 1;
+    if (t >= t1) break;
+    if (++steps > 10000000L || h < 1e-14 * (fabs(t) + 1.0)) return 1;
   }}
-  m->h = h;
   m->t = t1;
   m->fresh = 0;
   return 0;

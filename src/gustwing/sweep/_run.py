@@ -93,7 +93,13 @@ class SweepResult:
             for stat in ("peak", "rms"):
                 if isinstance(d, dict) and stat in d:
                     v = d[stat]
-                    stats.append([name, stat, v.get("mean"), v.get("std"), v.get("max")])
+                    stats.append(
+                        [name, stat]
+                        + [
+                            "" if v.get(k) is None else f"{float(v[k]):.6g}"
+                            for k in ("mean", "std", "max")
+                        ]
+                    )
         return html_block(
             "sweep" + ("" if self.complete else " (incomplete)"),
             html_table(["", ""], rows),
