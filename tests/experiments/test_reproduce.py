@@ -207,7 +207,7 @@ def test_report_renders_in_a_browser(results):
         )
         page.screenshot(path=str(results / "report_screenshot.png"), full_page=True)
         browser.close()
-    assert loaded and all(loaded) and len(loaded) == len(FIGURES) + 3
+    assert loaded and all(loaded) and len(loaded) == len(FIGURES) + 4
     assert errors == []
     assert (results / "report_screenshot.png").stat().st_size > 10_000
 
