@@ -1,9 +1,10 @@
 """A controller designed on the linearised uav, closed around the nonlinear uav
 itself (compiled, CVODES): at small amplitude (a 1 cm/s 1-cosine gust on every
 gust input at once, as the design model has it) the nonlinear loop's load
-factor and coil command follow the linear closed loop's to 1 % of their peaks
-(the gust's square terms are 1e-3 of its linear ones here; the rest is the
-solvers' rtol 1e-8)."""
+factor and coil command follow the linear closed loop's to 1 % of their peaks:
+6.2e-3 and 1.2e-3 measured. The gust's square terms would be about 1e-3 (1 cm/s
+against 8 m/s) and the solvers' rtol 1e-8 far less; what makes the load
+factor's 6e-3 is not traced, so the bound is that measurement's 1.6 times."""
 
 from __future__ import annotations
 

@@ -64,30 +64,13 @@ def add_design_parser(sub, common) -> None:
 
 def _linearised(args, model):
     """``(ss, outputs, inputs)``: the state space, and the model's outputs and inputs
-    (by name) where it was linearised: its trim (the uav), else ``--at`` or zero
-    (empty: the record's operating point is zero)."""
-    import sys
-
+    (by name) where it was linearised (empty: a linear model, its operating point
+    zero)."""
     from ..control._loop import outputs_at
-    from ._flight import trim_of
-    from ._main import _floats, _statespace
+    from ._main import _linear_point
 
-    at = _floats(args.at, "--at")
-    tr = None if at else trim_of(args, model)
-    if tr is None:
-        if not at or model.is_linear:
-            return _statespace(model, at), {}, {}
-        ss = _statespace(model, at)  # checks the names first
-        x0 = {n: at.get(n, 0.0) for n in model.states}
-        u0 = {n: at[n] for n in model.inputs if n in at}
-        return ss, outputs_at(model, x0, u0), u0
-    print(
-        f"{model.name}: linearised at the trim (V = {tr.V:.4g} m/s); states and "
-        "inputs in deviations from it",
-        file=sys.stderr,
-    )
-    outs = outputs_at(model, tr.state, tr.inputs)
-    return model.linearize(dict(tr.state), dict(tr.inputs)), outs, dict(tr.inputs)
+    ss, x0, u0 = _linear_point(args, model)
+    return ss, ({} if x0 is None else outputs_at(model, x0, u0)), u0
 
 
 def cmd_design(args) -> int:

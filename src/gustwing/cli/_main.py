@@ -132,6 +132,13 @@ def _write_text(path: Path, text: str) -> None:
 
 def _linear_model(args, model):
     """The state space: at the trim for a trimmed built-in (``uav``) unless --at is given."""
+    return _linear_point(args, model)[0]
+
+
+def _linear_point(args, model):
+    """``(ss, x0, u0)``: the state space and the states and inputs (by name) it was
+    linearised at: the trim of a trimmed built-in unless --at is given, else --at
+    (``x0`` None: a linear model without --at, no operating point)."""
     at = _floats(args.at, "--at")
     if not at:
         from ._flight import trim_of
@@ -143,8 +150,15 @@ def _linear_model(args, model):
                 "inputs in deviations from it",
                 file=sys.stderr,
             )
-            return model.linearize(dict(tr.state), dict(tr.inputs))
-    return _statespace(model, at)
+            return model.linearize(dict(tr.state), dict(tr.inputs)), dict(tr.state), dict(tr.inputs)
+    ss = _statespace(model, at)  # checks the names first
+    if not at:
+        return ss, None, {}
+    return (
+        ss,
+        {n: at.get(n, 0.0) for n in model.states},
+        {n: at[n] for n in model.inputs if n in at},
+    )
 
 
 def cmd_statespace(args) -> int:

@@ -16,7 +16,7 @@ from ..bondgraph import StateSpace
 from ._design import Design, closed_loop, static_law
 from ._plant import Plant
 
-__all__ = ["comparison_rows", "design_figure", "stationary_rms"]
+__all__ = ["comparison_rows", "design_figure", "scaled_rms", "stationary_rms"]
 
 
 def stationary_rms(cl: StateSpace, n_w: int) -> np.ndarray:
@@ -34,6 +34,13 @@ def stationary_rms(cl: StateSpace, n_w: int) -> np.ndarray:
     return rms
 
 
+def scaled_rms(p: Plant, cl: StateSpace) -> np.ndarray:
+    """The stationary RMS of each of ``p``'s performance outputs and controls in its own
+    unit (the weight and the effort divided out) in the closed loop ``cl`` of ``p``."""
+    scale = np.abs(np.concatenate([np.asarray(p.weights), np.full(p.n_u, p.effort)]))
+    return stationary_rms(cl, p.n_w) / scale
+
+
 def _open(p: Plant) -> StateSpace:
     return closed_loop(p, static_law(p, np.zeros((p.n_u, p.n_y)), "none"))
 
@@ -42,9 +49,7 @@ def comparison_rows(p: Plant, d: Design) -> list[list]:
     """``[["output", "rms_open", "rms_closed", "change_percent"], ...]``: each
     performance output (its own unit) and each control (its RMS closed loop)."""
     n_perf = len(p.weights)
-    scale = np.abs(np.concatenate([np.asarray(p.weights), np.full(p.n_u, p.effort)]))
-    open_rms = stationary_rms(_open(p), p.n_w) / scale
-    closed_rms = stationary_rms(d.closed_loop, p.n_w) / scale
+    open_rms, closed_rms = scaled_rms(p, _open(p)), scaled_rms(p, d.closed_loop)
     rows: list[list] = [["output", "rms_open", "rms_closed", "change_percent"]]
     for i, name in enumerate(p.P.outputs[: p.n_z]):
         a, b = float(open_rms[i]), float(closed_rms[i])
@@ -56,18 +61,17 @@ def comparison_rows(p: Plant, d: Design) -> list[list]:
 def design_figure(p: Plant, d: Design, omega: np.ndarray | None = None):
     """Largest singular value from the disturbances to the performance outputs,
     open and closed loop, and the poles of both."""
-    import control
     from matplotlib.figure import Figure
+
+    from ._margins import _response
 
     w = np.logspace(-2, 4, 300) if omega is None else omega
     n_perf = len(p.weights)
     fig = Figure(figsize=(10, 4))
     ax1, ax2 = fig.subplots(1, 2)
     for label, cl in (("open loop", _open(p)), (f"{d.kind}", d.closed_loop)):
-        sys = control.ss(cl.A, cl.B[:, : p.n_w], cl.C[:n_perf], cl.D[:n_perf, : p.n_w])
-        fr = sys.frequency_response(w, squeeze=False)
-        g = np.asarray(fr.frdata if hasattr(fr, "frdata") else fr.fresp)
-        sv = np.array([np.linalg.svd(g[:, :, k], compute_uv=False)[0] for k in range(w.size)])
+        g = _response(cl.A, cl.B[:, : p.n_w], cl.C[:n_perf], cl.D[:n_perf, : p.n_w], w)
+        sv = np.linalg.svd(g, compute_uv=False)[:, 0]
         ax1.loglog(w, sv, label=label)
         ev = np.linalg.eigvals(cl.A)
         ax2.plot(

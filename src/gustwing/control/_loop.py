@@ -175,26 +175,25 @@ def check_parameters(design: dict, model, where: str) -> None:
     feathers' own loop opened, ``K_ctl = 0``). Other parameters may differ: a
     controller is tried on another plant on purpose (a robustness sweep);
     :func:`differing_parameters` names them."""
-    have = getattr(model, "parameters", {}) or {}
-    for name, value in (design.get("parameters") or {}).items():
-        p = have.get(name)
-        if p is not None and not math.isclose(float(p.value), float(value), abs_tol=1e-15):
-            raise InputError(
-                f"{where}: designed with {name} = {value:g}; this model has {name} = "
-                f"{float(p.value):g} (give --set {name}={value:g})"
-            )
+    for name in differing_parameters(design, model, "parameters"):
+        value, have = design["parameters"][name], model.parameters[name].value
+        raise InputError(
+            f"{where}: designed with {name} = {value:g}; this model has {name} = "
+            f"{float(have):g} (give --set {name}={value:g})"
+        )
 
 
-def differing_parameters(design: dict, model) -> list[str]:
-    """The model's parameters whose values differ from those of the model the design
-    was made on (its ``model_parameters``), by more than 1e-12 relative."""
+def differing_parameters(design: dict, model, key: str = "model_parameters") -> list[str]:
+    """The model's parameters whose values differ, by more than 1e-12 relative, from
+    the design's ``key``: those of the model it was made on (``model_parameters``)
+    or its ``--set`` values (``parameters``)."""
     have = getattr(model, "parameters", {}) or {}
-    out = []
-    for name, value in (design.get("model_parameters") or {}).items():
-        p = have.get(name)
-        if p is not None and not math.isclose(float(p.value), float(value), rel_tol=1e-12):
-            out.append(name)
-    return out
+    return [
+        name
+        for name, value in (design.get(key) or {}).items()
+        if name in have
+        and not math.isclose(float(have[name].value), float(value), rel_tol=1e-12, abs_tol=1e-300)
+    ]
 
 
 #: What closing the loop needs of a design record (the rest, the plant and the

@@ -264,16 +264,15 @@ def _zero(p):
 
 def _stationary(p, k) -> dict[str, float]:
     from ..control import closed_loop
-    from ..control._compare import stationary_rms
+    from ..control._compare import scaled_rms
 
-    rms = stationary_rms(closed_loop(p, k), p.n_w)
-    w = np.asarray(p.weights)
-    nperf = w.size
+    rms = scaled_rms(p, closed_loop(p, k))
+    nperf = len(p.weights)
     return {
-        "nz": float(rms[0] / w[0]),
-        "M_root_left": float(rms[1] / w[1]),
-        "flap": float(np.mean(rms[2:nperf] / w[2:nperf])),
-        "i": float(np.sqrt(np.mean((rms[nperf:] / p.effort) ** 2))),
+        "nz": float(rms[0]),
+        "M_root_left": float(rms[1]),
+        "flap": float(np.mean(rms[2:nperf])),
+        "i": float(np.sqrt(np.mean(rms[nperf:] ** 2))),
     }
 
 
@@ -361,7 +360,7 @@ def _margins(d) -> dict[str, float]:
 
 def _robustness(ps, designs: dict, forming, step) -> dict[str, dict[str, float]]:
     from ..control import closed_loop
-    from ..control._compare import stationary_rms
+    from ..control._compare import scaled_rms
     from ..flight import trim
     from ..models import builtin
 
@@ -375,12 +374,12 @@ def _robustness(ps, designs: dict, forming, step) -> dict[str, dict[str, float]]
             ss = m.linearize(dict(t.state), dict(t.inputs))
             for key, (_, d) in designs.items():
                 p = _plant(ss, key, forming)
-                cl = closed_loop(p, _zero(p) if d is None else d.controller)
-                if np.max(np.linalg.eigvals(cl.A).real) >= 0:
+                # an unstable loop has an infinite RMS (stationary_rms checks)
+                rms = float(
+                    scaled_rms(p, closed_loop(p, _zero(p) if d is None else d.controller))[0]
+                )
+                if not math.isfinite(rms):
                     worst[key]["stable"] = 0.0
-                    worst[key]["worst_rms_nz"] = math.inf
-                    continue
-                rms = float(stationary_rms(cl, p.n_w)[0] / p.weights[0])
                 worst[key]["worst_rms_nz"] = max(worst[key]["worst_rms_nz"], rms)
     return worst
 

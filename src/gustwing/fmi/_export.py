@@ -32,6 +32,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from .._io import atomic_path
 from ..errors import InputError, ModelError
 
 __all__ = ["export_fmu", "platform_folder"]
@@ -267,14 +268,8 @@ def export_fmu(
         if done.returncode != 0:
             last = (done.stderr.strip().splitlines() or ["(no message)"])[-1]
             raise ModelError(f"fmu: the C compiler failed: {last}")
-        tmp_fmu = out.with_name(f".{out.name}.{os.getpid()}.tmp")
-        try:
-            with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as z:
-                for f in sorted(t.rglob("*")):
-                    if f.is_file():
-                        z.write(f, f.relative_to(t).as_posix())
-            os.replace(tmp_fmu, out)
-        except BaseException:
-            tmp_fmu.unlink(missing_ok=True)
-            raise
+        with atomic_path(out) as tmp_fmu, zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as z:
+            for f in sorted(t.rglob("*")):
+                if f.is_file():
+                    z.write(f, f.relative_to(t).as_posix())
     return out
