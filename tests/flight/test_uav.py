@@ -73,7 +73,8 @@ def test_bad_options_are_model_errors_that_name_them(options, word) -> None:
 def test_the_rigid_body_equations_match_a_hand_derivation() -> None:
     # aerodynamics off (rho = 0) and a negligible GMS: what is left is the rigid body
     # in body axes, gravity through the pitch angle, and the wings' hinge modes
-    # coupled to the heave by their mass (T = 1/2 m w^2 - w L eta' + 1/2 M eta'^2)
+    # coupled to the heave by their mass (T = 1/2 m w^2 - w L eta' + 1/2 M eta'^2),
+    # with the rotating frame's omega x p of the whole momentum, the modes' included
     ps = load_parameters([], {"rho": 0.0, "m_skeleton": 1e-15, "m_flap": 1e-15, "m_stack": 1e-15})
     m = uav(ps, gms=False, rigid=True, aero="quasi-steady").build()
     p = _p(m)
@@ -89,7 +90,7 @@ def test_the_rigid_body_equations_match_a_hand_derivation() -> None:
     th = x[idx["body.theta.q"]]
     du, dw = rhs[idx["body.Mu.p"]] / mt, rhs[idx["body.Mw.p"]] / mh
     L0, M0 = p["rhoA_wing"] * p["semi_span"] / 2, p["rhoA_wing"] * p["semi_span"] / 3  # noqa: N806
-    eta_acc = {}
+    eta_acc, eta_rate = {}, {}
     for side in ("left", "right"):
         c = p[f"wing_{side}.hinge.c"]
         assert c == pytest.approx(-L0 / M0, rel=1e-12)
@@ -98,13 +99,17 @@ def test_the_rigid_body_equations_match_a_hand_derivation() -> None:
         eta = x[idx[f"wing_{side}.K_hinge.q"]]
         acc = rhs[idx[f"wing_{side}.M_hinge.p"]] / M0 - c * dw
         eta_acc[side] = acc
-        # M eta'' - L w' = -K eta - D eta' (the drive's spring and damper, tip coordinate)
+        # M eta'' - L (w' - q u) = -K eta - D eta' (the drive's spring and damper, tip
+        # coordinate; w' - q u: the absolute acceleration of the body's axis)
         K, D = p["k_hinge"] / p["semi_span"] ** 2, p["c_hinge"] / p["semi_span"] ** 2  # noqa: N806
-        assert M0 * acc - L0 * dw == pytest.approx(-K * eta - D * eta_dot, rel=1e-9, abs=1e-9)
+        lhs = M0 * acc - L0 * (dw - q * u)
+        assert lhs == pytest.approx(-K * eta - D * eta_dot, rel=1e-9, abs=1e-9)
+        eta_rate[side] = eta_dot
         assert rhs[idx[f"wing_{side}.K_hinge.q"]] == pytest.approx(eta_dot, rel=1e-12)
     g = p["g"]
-    # m (u' + q w) = -m g sin(theta)
-    assert du == pytest.approx(-q * w - g * math.sin(th), rel=1e-9)
+    # m u' + q p_z = -m g sin(theta), p_z = m w - sum L eta' the vertical momentum
+    p_z = mt * w - L0 * (eta_rate["left"] + eta_rate["right"])
+    assert mt * du + q * p_z == pytest.approx(-mt * g * math.sin(th), rel=1e-9)
     # m w' - sum L eta'' = m (q u + g cos(theta)): heave with the wings' share
     lhs = mt * dw - L0 * (eta_acc["left"] + eta_acc["right"])
     assert lhs == pytest.approx(mt * (q * u + g * math.cos(th)), rel=1e-9)
@@ -263,8 +268,10 @@ def test_the_aerodynamic_forces_match_a_hand_computation() -> None:
     M0 = 0.5 * p["rho"] * V**2 * 2 * p["semi_span"] * p["chord"] ** 2 * p["Cm0_wing"]  # noqa: N806
     X, Z, M = X + Xt + Dx, Z + Zt + Dz, M + p["l_tail"] * Zt + M0  # noqa: N806
     mt = p["m_total"]
+    # the rotating frame's -q p_z, p_z = m w - sum L eta' (the hinge modes' L = rhoA l/2)
+    p_z = mt * w - p["rhoA_wing"] * p["semi_span"] / 2 * sum(eta_dot.values())
     assert rhs[idx["body.Mu.p"]] == pytest.approx(
-        X - mt * q * w - mt * p["g"] * math.sin(th), rel=1e-9
+        X - q * p_z - mt * p["g"] * math.sin(th), rel=1e-9
     )
     assert rhs[idx["body.Jq.p"]] == pytest.approx(M, rel=1e-9)
     assert out["nz"] == pytest.approx((-Z * u + X * w) / V / (mt * p["g"]), rel=1e-9)

@@ -7,7 +7,8 @@ pitch angle)::
     1:body.u -> I:body.Mu (m)          surge velocity u (forward)
     1:body.w -> I:body.Mw (m_heave)    heave velocity w (down)
     1:body.q -> I:body.Jq (Iyy)        pitch rate q (nose up)
-    1:body.u -> MGY:body.gyro (m q) -> 1:body.w     m(du/dt + q w) = X, m(dw/dt - q u) = Z
+    1:body.u -> MGY:body.gyro (m_0 q) -> 1:body.w   m(du/dt + q w) = X, m(dw/dt - q u) = Z
+    1:body.u -> MGY:<mass>.frame (c m q) -> 1:<the mass's own junction>   (every offset mass)
     1:body.q -> C:body.theta (law 0)   pitch angle theta = int q dt (no stiffness)
     1:body.u -> MTF:body.Tzu (-sin theta) -> 0:body.ze
     1:body.w -> MTF:body.Tzw ( cos theta) -> 0:body.ze -> 1:body.zd <- Se:body.weight (m g)
@@ -26,20 +27,44 @@ flight): the classical gust-load case. With ``dof="held"`` the heave is held
 too, in level flight at ``theta = alpha = theta_hold`` (``u = V cos(theta)``,
 ``w = V sin(theta)``): the sources' efforts are the forces that hold the body,
 which the cycle-averaged trim of flapping flight drives to zero on average.
+
+**Masses away from the origin.** The body axes' origin is the airframe's CG,
+not the aircraft's: the GMS sits on the wings behind it and the wings bend.
+Newton's law in the rotating body frame, ``dp/dt + omega x p = F``, holds for
+each mass with its own momentum ``p``; with ``omega = (0, q, 0)`` its
+``omega x p`` is ``(q p_z, 0, -q p_x)``. The mass at the origin (``m_0``,
+``body.gyro``) has ``p = m_0 (u, 0, w)``. Any other mass ``m`` whose body-axis
+vertical velocity (down) is ``c`` times the flow of its own junction ``j``
+(``c = cos(phi)`` on a strip's normal, ``-cos(phi)`` on a junction that moves
+up along it) gets its own gyrator :func:`add_frame_coupling` of modulus
+``c m q`` between ``1:body.u`` and ``j``. It gives the surge ``-q m v_z`` (the
+centripetal ``m q^2 x`` of a mass at ``x``) and the mass ``c m q u``, which
+its junction's transformers carry to the heave, to the pitch (``-m x q u``,
+the term of the pitch equation about a point other than the CG) and to the
+wing's modes. Gyrators store and dissipate nothing, so the energy balance is
+the same with and without them: only equations written about the true CG
+(``tests/flight/test_body.py``) can tell them apart.
 """
 
 from __future__ import annotations
 
 from ..bondgraph import BondGraph
 
-__all__ = ["add_body", "U", "W", "Q"]
+__all__ = ["add_body", "add_frame_coupling", "U", "W", "Q"]
 
 #: Flows of the body junctions, as expressions read them.
 U, W, Q = "body.u.f", "body.w.f", "body.q.f"
 
 
 def add_body(
-    bg: BondGraph, *, mass: str, heave_mass: str, inertia: str, dof: str, weight: str | None = None
+    bg: BondGraph,
+    *,
+    mass: str,
+    heave_mass: str,
+    inertia: str,
+    dof: str,
+    weight: str | None = None,
+    origin_mass: str | None = None,
 ) -> str:
     """Add the rigid body (surge, heave, pitch, pitch angle, position).
 
@@ -55,6 +80,10 @@ def add_body(
     weight : str, optional
         Expression of the mass whose weight acts at the CG [kg] (default: ``mass``;
         less where a part's weight acts where it sits).
+    origin_mass : str, optional
+        Expression of the mass that moves with the origin [kg], whose
+        rotating-frame coupling is ``body.gyro`` (default: ``mass``; less the
+        masses that carry their own, :func:`add_frame_coupling`).
 
     Returns
     -------
@@ -81,7 +110,12 @@ def add_body(
         bg.add(
             "body.theta", "C", law="0*q", description="pitch angle (integral of q, no stiffness)"
         )
-        bg.add("body.gyro", "MGY", ratio=f"({mass})*{Q}", description="gyroscopic coupling m q")
+        bg.add(
+            "body.gyro",
+            "MGY",
+            ratio=f"({origin_mass or mass})*{Q}",
+            description="rotating-frame coupling m_0 q of the mass at the origin",
+        )
         for t, h in (
             ("body.u", "body.Mu"),
             ("body.q", "body.Jq"),
@@ -133,3 +167,25 @@ def add_body(
     ):
         bg.connect(t, h)
     return theta
+
+
+def add_frame_coupling(bg: BondGraph, name: str, junction: str, momentum: str) -> None:
+    """The rotating-frame terms ``omega x p`` of a mass away from the body's origin.
+
+    Parameters
+    ----------
+    bg : BondGraph
+        With the full body of :func:`add_body` (``dof="full"``).
+    name : str
+        The gyrator's name.
+    junction : str
+        The 1-junction whose flow ``v`` is the mass's own velocity [m/s].
+    momentum : str
+        Expression of ``c m`` [kg]: the mass's vertical momentum (down) in body
+        axes is ``c m v`` (``c = cos(phi)`` for a velocity down the wing's
+        normal, ``-cos(phi)`` up it, ``-L_n cos(phi)`` for a bending mode's tip
+        rate, ``L_n`` its first mass moment).
+    """
+    bg.add(name, "MGY", ratio=f"({momentum})*{Q}", description="rotating-frame coupling c m q")
+    bg.connect("body.u", name)
+    bg.connect(name, junction)

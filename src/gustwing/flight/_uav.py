@@ -49,7 +49,7 @@ from ..models import (
     flap_factor,
 )
 from ..models._feather import FEATHER_OUTPUTS
-from ._body import Q, U, W, add_body
+from ._body import Q, U, W, add_body, add_frame_coupling
 from ._flapping import FLAP_PARAMETERS, FlapKinematics, add_flap_drive
 from ._wings import add_wing_structure, wing_modes
 
@@ -480,8 +480,15 @@ def uav(
     )
     # the GMS's weight acts on its strip (below), the rest at the CG
     weight = "m_total - 2*m_gms"
+    # the GMS and the wings' bending carry their own rotating-frame terms (_frame_terms)
     theta = add_body(
-        bg, mass="m_total", heave_mass="m_heave", inertia="Iyy", dof=dof, weight=weight
+        bg,
+        mass="m_total",
+        heave_mass="m_heave",
+        inertia="Iyy",
+        dof=dof,
+        weight=weight,
+        origin_mass=weight,
     )
     pitch = dof != "plunge"  # held: q = 0, but the moments reach the source that holds it
     dy = l / n_strips
@@ -584,6 +591,8 @@ def uav(
             xs.append(x)
             lifts.append(lift)
         feathers = [f for fs in by_strip.values() for f in fs]
+        if dof == "full":
+            _frame_terms(bg, P, modes, feathers, k_patch, cos_phi, gms=gms, mount=kin is not None)
         if feathers:  # the feathers' own gust force, carried up through the skeleton
             sum_f = balanced_sum([f"{f}.F_aero" for f in feathers])
             zs.append(f"-{cos_phi}*gms_ratio*{sum_f}")
@@ -604,6 +613,37 @@ def uav(
     if kin is not None:
         _flap_outputs(bg, kin, roots)
     return bg
+
+
+def _frame_terms(  # noqa: N803
+    bg: BondGraph,
+    P: str,
+    modes,
+    feathers: list[str],
+    k_patch: int,
+    cos_phi: str,
+    *,
+    gms: bool,
+    mount: bool,
+) -> None:
+    """Rotating-frame couplings of one wing's masses off the origin (see
+    :mod:`gustwing.flight._body`): each bending mode's (momentum ``-L_n cos(phi)``
+    on its tip rate, ``L_n = -c_n M_n``) and every mass of the GMS on its own junction
+    (up along the normal: ``-m cos(phi)``; the latched GMS without a mount moves with
+    its strip, down: ``m cos(phi)``)."""
+    for name in modes.names:
+        share = f"{P}.{name}.c*{P}.{name}.M*{cos_phi}"
+        add_frame_coupling(bg, f"{P}.frame_{name}", f"{P}.eta_{name}", share)
+    if not gms:
+        if mount:
+            add_frame_coupling(bg, f"{P}.gms_frame", f"{P}.gms_latched", f"-m_gms*{cos_phi}")
+        else:
+            add_frame_coupling(bg, f"{P}.gms_frame", f"{P}.s{k_patch}", f"m_gms*{cos_phi}")
+        return
+    add_frame_coupling(bg, f"{P}.gms.frame", f"{P}.gms.skeleton", f"-m_skeleton*{cos_phi}")
+    for f in feathers:
+        add_frame_coupling(bg, f"{f}.frame_flap", f"{f}.F", f"-m_flap*{cos_phi}")
+        add_frame_coupling(bg, f"{f}.frame_stack", f"{f}.S", f"-m_stack*{cos_phi}")
 
 
 def _add_flapping(bg: BondGraph, ps: ParameterSet) -> FlapKinematics:
@@ -646,13 +686,24 @@ def _add_wing_inertia(  # noqa: N803
         description="the flapping wing's inertial force on the body's heave (down)",
     )
     bg.connect(f"{P}.flap_inertia", "body.w")
+    if not held:
+        # the rotating frame's -q p_z of the flapping wing's momentum (p_z = -S_1
+        # cos(phi) phi', down) on the surge; its q u share is in the drive's torque
+        bg.add(
+            f"{P}.flap_frame",
+            "MSe",
+            expr=f"{Q}*S1_wing*cos({kin.phi})*{kin.phi_dot}",
+            description="rotating-frame force of the flapping wing's momentum on the surge",
+        )
+        bg.connect(f"{P}.flap_frame", "body.u")
     arms = balanced_sum([f"{float(y)!r}*{P}.s{k}_flap.e" for k, y in enumerate(strips, 1)])
-    # the body's heave acceleration (held: 0): the same dw/dt the flap's inertial force
-    # acts on, so that the drive's power and the graph's energy balance (the flap's
-    # couplings with the pitch rate, q u and q^2 terms, are left out of both); and the
-    # wing's own weight about the hinge, which the model applies at the CG: a moment
-    # the root carries, whose power averages to zero over a cycle
-    body = "" if held else f" - S1_wing*cos({kin.phi})*body.Mw.e/m_heave"
+    # the body's absolute heave acceleration at the hinge, dw/dt - q u (held: 0): the
+    # dw/dt the flap's inertial force acts on and the q u of the surge's flap_frame, so
+    # that the drive's power and the graph's energy balance (the q' and q^2 terms of a
+    # hinge on the CG's axis vanish); and the wing's own weight about the hinge, which
+    # the model applies at the CG: a moment the root carries, whose power averages to
+    # zero over a cycle
+    body = "" if held else f" - S1_wing*cos({kin.phi})*(body.Mw.e/m_heave - {Q}*{U})"
     weight = f" + S1_wing*g*cos({theta})*cos({kin.phi})"
     return f"(I_wing*{kin.phi_ddot}{body}{weight} - ({arms}))"
 
