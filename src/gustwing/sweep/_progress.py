@@ -71,3 +71,12 @@ class _Progress:
         if self.tty:
             self.stream.write("\n")
             self.stream.flush()
+
+    def abort(self) -> None:
+        """End a run that stopped on an error: on a terminal, end the line in
+        place, so that the error starts a line of its own; elsewhere nothing (the
+        error says how many cases are done)."""
+        if self.stream is not None and self.tty and self.width:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.width = 0

@@ -1,13 +1,15 @@
 """Run a sweep on a Dask cluster: a batch of cases per task, one Parquet part file per case.
 
 The client submits the cases still to do in batches (a bounded window of them at
-a time),
-and writes each result as soon as it arrives as ``cases/part-<case_id>.parquet``
-(through a temporary name and a rename, so a part file is always whole). A
-re-run of the same specification skips every case whose part file exists;
-nothing finished is lost when a worker, the client or the machine dies. At the
-end ``results.parquet`` (every case's row, in case order) and ``summary.json``
-(statistics over the cases) are written from the part files.
+a time), and writes each result as soon as it arrives as
+``cases/part-<case_id>.parquet`` (through a temporary name and a rename, so a
+part file is always whole). A re-run of the same specification skips every case
+whose part file exists; nothing finished is lost when a worker, the scheduler,
+the client or the machine dies. A lost cluster (its scheduler gone, or no worker
+for :data:`NO_WORKERS_TIMEOUT` seconds) is told apart from a failed case: one
+error line says what went away and how to go on. At the end ``results.parquet``
+(every case's row, in case order) and ``summary.json`` (statistics over the
+cases) are written from the part files.
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ from __future__ import annotations
 import os
 import sys
 import time
-from collections.abc import Iterable
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
@@ -124,6 +127,76 @@ class SweepResult:
 
 # -- the client ------------------------------------------------------------------------
 
+#: How long (s) a sweep waits while its scheduler has no worker and cases are
+#: still to do. Workers may restart or join late (the embedded cluster's nanny
+#: restarts a dead one within seconds), but a cluster left without any worker for
+#: this long is not coming back by itself: the sweep stops, keeping what it wrote.
+NO_WORKERS_TIMEOUT = 60.0
+
+#: How often (s) the client looks at its cluster while it waits for results.
+_POLL = 1.0
+
+
+class _ClusterLost(Exception):
+    """The cluster is not there for a sweep: no case is at fault.
+
+    ``what`` is ``"unreachable"`` (no connection to the scheduler at the start;
+    ``detail`` says why), ``"scheduler"`` (the connection to it was lost) or
+    ``"workers"`` (none for :data:`NO_WORKERS_TIMEOUT` seconds).
+    """
+
+    def __init__(self, what: str, detail: str = "") -> None:
+        super().__init__(what, detail)
+        self.what, self.detail = what, detail
+
+
+def _cluster_errors() -> tuple[type[BaseException], ...]:
+    """What the client raises when its scheduler is gone (never a case's error:
+    :func:`run_cases` returns those as data)."""
+    import asyncio
+    import concurrent.futures
+
+    # CommClosedError is an OSError; a cancelled future (the client cancels them
+    # all when its connection closes) raises concurrent.futures' CancelledError
+    return (OSError, TimeoutError, asyncio.CancelledError, concurrent.futures.CancelledError)
+
+
+def _where(scheduler: str | None) -> str:
+    """What the sweep runs on, for a message."""
+    return (
+        "the embedded Dask cluster" if scheduler is None else f"the Dask scheduler at {scheduler}"
+    )
+
+
+def _resume(spec: SweepSpec, out: Path) -> tuple[str, int]:
+    """``8 of 60 cases are done in DIR``, and how many are not: what a run again
+    starts from (counted on disk, the part files being the record)."""
+    done = _done(out)
+    n = sum(c.case_id in done for c in spec.cases)
+    rest = len(spec.cases) - n
+    return f"{n} of {len(spec.cases)} cases are done in {out}", rest
+
+
+def _lost_error(
+    lost: _ClusterLost, spec: SweepSpec, out: Path, scheduler: str | None
+) -> SweepError | InputError:
+    """The one line that says what went away, what is on disk, and how to go on."""
+    state, rest = _resume(spec, out)
+    again = f"run the same command again to compute the other {rest}"
+    if lost.what == "unreachable":  # the address may be wrong: an InputError
+        return InputError(
+            f"--scheduler: cannot connect to {scheduler} ({lost.detail}); {state}: start "
+            f"the scheduler and its workers (dask scheduler; dask worker {scheduler}) or "
+            f"correct the address, and {again}"
+        )
+    if lost.what == "workers":
+        start = "" if scheduler is None else f"start workers (dask worker {scheduler}) and "
+        return SweepError(
+            f"{_where(scheduler)} has had no workers for {NO_WORKERS_TIMEOUT:g} s; "
+            f"{state}: {start}{again}"
+        )
+    return SweepError(f"lost {_where(scheduler)}; {state}: {again}")
+
 
 def _client(scheduler: str | None, n_workers: int | None):
     """A Dask client: of an embedded LocalCluster, or connected to ``scheduler``."""
@@ -140,7 +213,7 @@ def _client(scheduler: str | None, n_workers: int | None):
         try:
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError, ValueError) as err:
-            raise InputError(f"--scheduler: cannot connect to {scheduler}: {err}") from None
+            raise _ClusterLost("unreachable", str(err)) from None
     cluster = LocalCluster(
         n_workers=2 if n_workers is None else n_workers,
         threads_per_worker=1,
@@ -153,6 +226,45 @@ def _client(scheduler: str | None, n_workers: int | None):
     except BaseException:
         cluster.close()
         raise
+
+
+@contextmanager
+def _quiet() -> Iterator[None]:
+    """Silence distributed's loggers: a client torn down after its scheduler is
+    gone logs its reconnection attempts and their cancellation as tracebacks."""
+    import logging
+
+    names = ["distributed"] + [
+        n for n in logging.root.manager.loggerDict if n.startswith("distributed.")
+    ]
+    loggers = [logging.getLogger(n) for n in names]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels, strict=True):
+            lg.setLevel(level)
+
+
+def _close(client, cluster, lost: bool) -> None:
+    """Close the client (and the embedded cluster); quietly and within seconds
+    when the cluster is gone, since there is nothing left to tell it."""
+    if not lost:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+        return
+    import asyncio
+
+    with _quiet():
+        # a dead cluster's teardown may fail in any way, or time out: it is gone
+        with suppress(Exception, asyncio.CancelledError):
+            client.close(timeout=5)
+        if cluster is not None:
+            with suppress(Exception, asyncio.CancelledError):
+                cluster.close(timeout=5)
 
 
 def _check_cluster(scheduler: str | None, n_workers: int | None) -> None:
@@ -218,9 +330,13 @@ def run_sweep(
     Raises
     ------
     InputError
-        A bad specification, folder, address or worker count.
+        A bad specification, folder, address or worker count; a scheduler that
+        cannot be reached.
     SweepError
-        A case failed (the finished ones are kept: fix it and run again).
+        A case failed (the finished ones are kept: fix it and run again), or the
+        cluster went away: its scheduler was lost, or it had no worker for
+        :data:`NO_WORKERS_TIMEOUT` seconds (the finished cases are kept: run again
+        on a working cluster).
     """
     t0 = time.monotonic()
     if not isinstance(spec, SweepSpec):
@@ -239,7 +355,14 @@ def run_sweep(
     bar = _Progress(len(spec.cases), skipped, stream)
     computed = 0
     if todo:
-        computed = _compute(spec, out, todo, scheduler, n_workers, bar)
+        try:
+            computed = _compute(spec, out, todo, scheduler, n_workers, bar)
+        except _ClusterLost as lost:
+            bar.abort()
+            raise _lost_error(lost, spec, out, scheduler) from None
+        except BaseException:
+            bar.abort()
+            raise
     bar.close()
     elapsed = time.monotonic() - t0
     summary = _finish(spec, out, elapsed)
@@ -258,59 +381,113 @@ def _batch_size(n_todo: int, n_threads: int) -> int:
 
 
 def _compute(spec, out, todo: list[Case], scheduler, n_workers, bar: _Progress) -> int:
-    from distributed import as_completed
+    """Run ``todo`` on the cluster, writing each case as it arrives; the count written.
+
+    Raises :class:`_ClusterLost` when the scheduler goes away or the cluster has no
+    worker for :data:`NO_WORKERS_TIMEOUT` seconds, :class:`SweepError` when a case
+    fails.
+    """
+    from distributed import wait
+
+    lost = _cluster_errors()
+
+    def threads() -> int:
+        """Worker threads the scheduler has now."""
+        try:
+            return sum(client.nthreads().values())
+        except lost:
+            raise _ClusterLost("scheduler") from None
+
+    def fetch(fut, batch: tuple[Case, ...]):
+        """The result of a finished task. If its worker died meanwhile it is
+        computed again: waited for while there are workers to do it."""
+        while True:
+            try:
+                return fut.result(timeout=NO_WORKERS_TIMEOUT)
+            except BaseException as err:  # noqa: BLE001 - sorted out below
+                if fut.status == "error":  # it ran again, and failed
+                    raise _failure(batch[0], err) from None
+                if not isinstance(err, lost):
+                    raise
+                if not isinstance(err, TimeoutError):  # it is fetched through the scheduler
+                    raise _ClusterLost("scheduler") from None
+            if not threads():
+                raise _ClusterLost("workers")
 
     sch = schema(spec)
     recipe = spec.recipe
     prefix = f"gustwing-cases-{recipe.fingerprint[:8]}"
     client, cluster = _client(scheduler, n_workers)
     computed = 0
+    gone = False
     try:
         bar.restart()  # the rate counts from here, not from the cluster's start
-        nthreads = sum(client.nthreads().values())
+        nthreads = threads()
         size = _batch_size(len(todo), nthreads)
         batches = [tuple(todo[i : i + size]) for i in range(0, len(todo), size)]
-
-        def window() -> int:
-            # tasks in flight: a few per worker thread; workers may join later
-            return max(4, 2 * sum(client.nthreads().values()))
-
         pending = iter(batches)
         by_key: dict[str, tuple[Case, ...]] = {}
+        in_flight: set = set()
 
-        def submit(group: Iterable[tuple[Case, ...]]) -> list:
-            futs = []
-            for b in group:
+        def submit(n: int) -> None:
+            for _, b in zip(range(n), pending, strict=False):
                 key = f"{prefix}-{b[0].case_id}"
                 by_key[key] = b
-                futs.append(client.submit(run_cases, recipe, b, key=key, pure=False, retries=0))
-            return futs
+                try:
+                    fut = client.submit(run_cases, recipe, b, key=key, pure=False, retries=0)
+                except lost:
+                    raise _ClusterLost("scheduler") from None
+                in_flight.add(fut)
 
-        limit, checked = window(), time.monotonic()
-        first = submit([b for _, b in zip(range(limit), pending, strict=False)])
-        in_flight = len(first)
-        ac = as_completed(first)
-        for fut in ac:
-            in_flight -= 1
-            batch = by_key.pop(fut.key)
-            if fut.status != "finished":  # the task itself failed (a worker died)
-                raise _failure(batch[0], fut.exception()) from None
-            rows, failed = fut.result()
-            fut.release()
-            for row in rows:
-                _write_part(out, row, sch)
-                computed += 1
-                bar.update()
-            if failed is not None:
-                raise _failure(*failed) from None
-            if time.monotonic() - checked > 5.0:
-                limit, checked = window(), time.monotonic()
-            more = [b for _, b in zip(range(max(limit - in_flight, 0)), pending, strict=False)]
-            if more:
-                in_flight += len(more)
-                ac.update(submit(more))
+        # tasks in flight: a few per worker thread; workers may join later
+        limit = max(4, 2 * nthreads)
+        checked = time.monotonic()
+        idle_since: float | None = None  # since when the cluster has had no worker
+        submit(limit)
+        while in_flight:
+            try:
+                done = wait(list(in_flight), timeout=_POLL, return_when="FIRST_COMPLETED").done
+            except TimeoutError:
+                done = set()
+            except lost:  # a cancelled future: the client's connection closed
+                raise _ClusterLost("scheduler") from None
+            if client.status != "running":
+                raise _ClusterLost("scheduler")
+            # "lost": its result went with a dead worker and it runs again, so it
+            # stays in flight (wait counts it as done)
+            done = [f for f in done if f.status != "lost"]
+            for fut in done:
+                in_flight.discard(fut)
+                batch = by_key.pop(fut.key)
+                if fut.status == "cancelled":
+                    raise _ClusterLost("scheduler")
+                if fut.status != "finished":  # the task itself failed (a worker died)
+                    raise _failure(batch[0], fut.exception()) from None
+                rows, failed = fetch(fut, batch)
+                fut.release()
+                for row in rows:  # outside the catches: a disk error is not the cluster's
+                    _write_part(out, row, sch)
+                    computed += 1
+                    bar.update()
+                if failed is not None:
+                    raise _failure(*failed) from None
+            now = time.monotonic()
+            if done:
+                idle_since = None
+            if not done or now - checked > 5.0:
+                nthreads = threads()
+                checked = now
+                limit = max(4, 2 * nthreads)
+                if nthreads:
+                    idle_since = None
+                elif idle_since is None:
+                    idle_since = now
+                elif now - idle_since > NO_WORKERS_TIMEOUT:
+                    raise _ClusterLost("workers")
+            submit(max(limit - len(in_flight), 0))
+    except _ClusterLost:
+        gone = True
+        raise
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        _close(client, cluster, gone)
     return computed
