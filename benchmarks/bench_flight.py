@@ -1,21 +1,24 @@
-"""Benchmark: the flying UAV (issue 11).
+"""Benchmark: the flying UAV (issues 11 and 22).
 
-Run with ``python benchmarks/bench_flight.py`` (about 5 minutes; ``--quick``
-runs 2 s instead of 10 s and skips the Monte Carlo).
+Run with ``python benchmarks/bench_flight.py`` (about 15 minutes; ``--quick``
+runs 2 s instead of 10 s, no reference and 40 Monte Carlo flights).
 
 1. Build, compile and trim the 355-state ``uav`` (defaults: 2 x 16 feathers,
    8 strips per wing, unsteady lift), each from cold caches: what
    ``gustwing trim uav`` costs after its imports.
 2. 10 s of gliding through moderate Dryden turbulence (h = 50 m, V = 8 m/s,
    seed 1) on a 0.01 s output grid (1001 samples of 355 states, 210 outputs),
-   from the trim, every gust input delayed to where it sits: the compiled path
-   (CVODES) at the default tolerances (rtol 1e-8, atol 1e-10) and at looser ones
-   (1e-6 / 1e-8, 1e-5 / 1e-7); with the same run of the GMS latched (99 states)
-   and of the linearisation at the trim by the exact LTI path (the peers). Goal:
-   the nonlinear run under 1 s.
-3. A Monte Carlo of turbulent flights through ``gustwing sweep`` (2 local
-   workers, rtol 1e-5, 10 s each): 8 flights timed, 1000 extrapolated from the
-   rate. Goal: 1000 in under 10 minutes.
+   from the trim, every gust input delayed to where it sits: the default path
+   (``etd``, the exponential integrator, its default tolerance; once with its
+   linearisation's matrix functions to compute, once kept), beside CVODES at
+   rtol 1e-8 (the default before issue 22), 1e-6 and 1e-5 (the peers); the GMS
+   latched (99 states) on both; the linearisation at the trim by the exact LTI
+   path. Then the etd run's accuracy on nz, both root moments and every
+   feather angle against CVODES at rtol 1e-9, as a share of each output's peak.
+   Goals (issue 22): 0.5 s simulating, 1e-3 of each peak.
+3. A Monte Carlo of 1000 such flights through ``gustwing sweep`` (2 local
+   workers, the default method), cluster start, builds and trims included.
+   Goal: 5 minutes.
 """
 
 from __future__ import annotations
@@ -54,7 +57,15 @@ def fly(system, tr, t_end: float, gust: dict, **tol):
     return simulate(system, inputs, t_end=t_end, dt=0.01, x0=dict(tr.state), **tol)
 
 
+def _errors(r, ref, names) -> float:
+    import numpy as np
+
+    return max(float(np.abs(r[n] - ref[n]).max() / np.abs(ref[n]).max()) for n in names)
+
+
 def main() -> None:
+    from gustwing.simulate._etd import clear_etd_cache
+
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
@@ -72,46 +83,58 @@ def main() -> None:
     print(f"   build {t1 - t0:.2f} s, compile {t2 - t1:.2f} s, trim {t3 - t2:.2f} s", flush=True)
 
     print(f"2. {t_end:g} s through moderate Dryden turbulence, 0.01 s grid")
-    rows = []
-    for label, tol in (
-        ("rtol 1e-8 (default)", {}),
-        ("rtol 1e-6", {"rtol": 1e-6, "atol": 1e-8}),
-        ("rtol 1e-5", {"rtol": 1e-5, "atol": 1e-7}),
-    ):
+    rows, runs = [], {}
+
+    def timed(label, system, trim_, **tol):
         t0 = time.perf_counter()
-        fly(model, tr, t_end, gusts(model, tr), **tol)
-        rows.append((f"uav, GMS active, {label}", time.perf_counter() - t0))
-        print(f"   {rows[-1][0]:<48} {rows[-1][1]:8.2f} s", flush=True)
+        runs[label] = fly(system, trim_, t_end, gusts(system, trim_), **tol)
+        rows.append((label, time.perf_counter() - t0))
+        print(f"   {label:<52} {rows[-1][1]:8.2f} s  ({runs[label].method})", flush=True)
+
+    clear_etd_cache()
+    timed("uav, GMS active, default (etd), matrix functions new", model, tr)
+    timed("uav, GMS active, default (etd), matrix functions kept", model, tr)
+    for label, tol in (
+        ("uav, GMS active, cvodes rtol 1e-8 (the old default)", {}),
+        ("uav, GMS active, cvodes rtol 1e-6", {"rtol": 1e-6, "atol": 1e-8}),
+        ("uav, GMS active, cvodes rtol 1e-5", {"rtol": 1e-5, "atol": 1e-7}),
+    ):
+        timed(label, model, tr, method="cvodes", **tol)
     off = builtin("uav", gms=False).build()
     tr_off = trim(off)
-    fly(off, tr_off, 0.1, gusts(off, tr_off))  # the integrator built once
-    t0 = time.perf_counter()
-    fly(off, tr_off, t_end, gusts(off, tr_off))
-    rows.append(("uav, GMS latched (99 states), rtol 1e-8", time.perf_counter() - t0))
+    fly(off, tr_off, 0.1, gusts(off, tr_off), method="cvodes")  # the integrator built once
+    timed("uav, GMS latched (99 states), etd", off, tr_off, method="etd")
+    timed("uav, GMS latched (99 states), cvodes rtol 1e-8", off, tr_off, method="cvodes")
     ss = model.linearize(dict(tr.state), dict(tr.inputs))
-    t0 = time.perf_counter()
-    fly(ss, tr, t_end, gusts(model, tr))
-    rows.append(("its linearisation at the trim, exact LTI path", time.perf_counter() - t0))
-    base = rows[0][1]
-    print("   all, as ratios to the first:")
+    timed("its linearisation at the trim, exact LTI path", ss, tr)
+    base = rows[2][1]
+    print("   all, as ratios to cvodes at rtol 1e-8:")
     for label, t in rows:
-        print(f"   {label:<48} {t:8.2f} s  ({t / t_end:.2f} s per simulated s, x{base / t:.1f})")
-    best = min(r[1] for r in rows[:3])
-    print(f"   goal: {t_end:g} s in under {t_end / 10:g} s; best nonlinear: {best:.2f} s")
+        print(f"   {label:<52} {t:8.2f} s  ({t / t_end:.3f} s per simulated s, x{base / t:.1f})")
+    if not args.quick:
+        t0 = time.perf_counter()
+        ref = fly(model, tr, t_end, gusts(model, tr), method="cvodes", rtol=1e-9, atol=1e-11)
+        print(f"   reference: cvodes at rtol 1e-9, {time.perf_counter() - t0:.0f} s")
+        feathers = [o for o in model.output_names if "feather" in o and o.endswith(".theta")]
+        etd = runs[rows[1][0]]
+        for what, names in (
+            ("nz", ["nz"]),
+            ("root moments", ["M_root_left", "M_root_right"]),
+            ("feather angles (worst of 32)", feathers),
+        ):
+            print(f"   etd's error on {what}: {_errors(etd, ref, names):.2e} of the peak")
+        cv5 = runs["uav, GMS active, cvodes rtol 1e-5"]
+        print(f"   cvodes rtol 1e-5's, all of them: {_errors(cv5, ref, ['nz', *feathers]):.2e}")
 
-    if args.quick:
-        return
-    print("3. Monte Carlo through gustwing sweep, 2 workers, rtol 1e-5, 10 s flights")
+    n = 40 if args.quick else 1000
+    print(f"3. Monte Carlo of {n} flights through gustwing sweep, 2 workers, default method")
     from gustwing.sweep import parse_spec, run_sweep
 
-    n = 8
     spec = parse_spec(
         {
             "model": "uav",
             "t_end": 10.0,
             "dt": 0.01,
-            "rtol": 1e-5,
-            "atol": 1e-7,
             "inputs": {
                 "wing.gust": DRYDEN,
                 "tail.gust": DRYDEN,
@@ -126,7 +149,7 @@ def main() -> None:
         run_sweep(spec, f"{d}/mc", n_workers=2, progress=False)
         el = time.perf_counter() - t0
     print(f"   {n} flights in {el:.1f} s (cluster start and each worker's build and trim included)")
-    print(f"   1000 flights at that rate: {el / n * 1000 / 60:.0f} min (goal: 10 min)")
+    print(f"   1000 flights at that rate: {el / n * 1000 / 60:.1f} min (goal: 5 min)")
 
 
 if __name__ == "__main__":

@@ -393,15 +393,16 @@ def cmd_reproduce(args) -> int:
     from ..experiments import reproduce
     from ..models import load_parameters
 
+    if args.flights is not None and args.flights < 2:
+        raise InputError(f"--flights: expected an integer >= 2, found {args.flights}")
+    opts = {"progress": not args.quiet, "flight": not args.no_flight}
+    if args.flights is not None:
+        opts["flights"] = args.flights
     if args.calibration:
         ps = load_parameters([*(args.params or []), args.calibration], _floats(args.set, "--set"))
-        res = reproduce(
-            args.out, ps, calibrated=True, progress=not args.quiet, flight=not args.no_flight
-        )
+        res = reproduce(args.out, ps, calibrated=True, **opts)
     else:
-        res = reproduce(
-            args.out, _start_params(args), progress=not args.quiet, flight=not args.no_flight
-        )
+        res = reproduce(args.out, _start_params(args), **opts)
     rows = res.rows
     print(f"{'id':<34} {'paper':>10} {'model':>12} {'error':>9}  role")
     for r in rows:
@@ -552,14 +553,22 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--method",
         default="auto",
-        help="auto (exact for linear models, cvodes for nonlinear ones), exact, cvodes "
-        "(compiled, CasADi's CVODES), or SciPy's RK45, DOP853, Radau, BDF, LSODA (interpretive)",
+        help="auto (exact for linear models; etd for the flying uav, cvodes for other "
+        "nonlinear ones), exact, cvodes (compiled, CasADi's CVODES), etd (compiled, "
+        "exponential ETD2RK about x0, for stiff models near a trim), or SciPy's RK45, "
+        "DOP853, Radau, BDF, LSODA (interpretive)",
     )
     s.add_argument(
-        "--rtol", type=float, metavar="R", help="relative tolerance of the solver (default 1e-8)"
+        "--rtol",
+        type=float,
+        metavar="R",
+        help="relative tolerance of the solver (default 1e-8; etd 1e-3 of each output's size)",
     )
     s.add_argument(
-        "--atol", type=float, metavar="A", help="absolute tolerance of the solver (default 1e-10)"
+        "--atol",
+        type=float,
+        metavar="A",
+        help="absolute tolerance of the solver (default 1e-10; etd 1e-9)",
     )
     s.add_argument(
         "--controller",
@@ -692,6 +701,12 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="leave out the UAV's flights through gusts (the paper's figures only: 25 s "
         "instead of about 3 min)",
+    )
+    s.add_argument(
+        "--flights",
+        type=int,
+        metavar="N",
+        help="turbulent flights per configuration in the flight Monte Carlo (default 200)",
     )
     s.set_defaults(fn=cmd_reproduce)
 

@@ -157,12 +157,26 @@ def physical_figure(runs) -> Figure:
 
 
 def flight_figure(study) -> Figure:
-    """The UAV's load factor in flight, GMS latched and active: a 1-cosine gust and turbulence."""
-    fig = _figure(9.0, 3.8)
+    """The UAV's load factor in flight, GMS latched and active: a 1-cosine gust, turbulence,
+    and the Monte Carlo's exceedance curves ``P(peak nz > n)`` with 95 % Wilson intervals."""
+    from ._flight import exceedance_curve
+
+    fig = _figure(13.0, 3.8)
     cases = list(dict.fromkeys(c.case for c in study.cases))
     shown = [cases[0], next(c for c in cases if c.startswith("Dryden"))]
+    ax = fig.add_subplot(1, 3, 3)
+    for key, label in (("latched", "GMS latched"), ("active", "GMS active")):
+        n, p, lo, hi = exceedance_curve(study.exceedance[key]["peaks"])
+        (line,) = ax.step(n, p, where="post", lw=1.2, label=label)
+        ax.fill_between(n, lo, hi, step="post", color=line.get_color(), alpha=0.2, lw=0)
+    ax.set_yscale("log")
+    ax.set_title(f"peaks of {study.flights} turbulent flights", fontsize=9)
+    ax.set_xlabel("load factor n")
+    ax.set_ylabel("P(peak nz > n)")
+    ax.grid(True, alpha=0.3, which="both")
+    ax.legend(fontsize=8)
     for k, case in enumerate(shown):
-        ax = fig.add_subplot(1, len(shown), k + 1)
+        ax = fig.add_subplot(1, 3, k + 1)
         for c in (c for c in study.cases if c.case == case):
             ax.plot(c.t, c.nz, lw=1.2, label="GMS active" if c.gms else "GMS latched")
         ax.axhline(study.trim["nz"], color="0.5", lw=0.6, ls=":")

@@ -16,8 +16,9 @@ Each with the GMS active (its feathers free to open: no activation threshold;
 with the wing study's 8 m/s threshold none of these gusts would open one) and
 latched shut, the lift capped at stall. Where stall begins: the smallest
 1-cosine amplitude at which the stall cap changes the peak load factor by
-more than 1 %. Simulated at ``rtol = 1e-5`` (statistics, not the model's
-tests, which run at 1e-8 and tighter).
+more than 1 %. Flown by the exponential integrator (``method="etd"``, its default
+tolerance: 3-4e-4 of each output's peak against CVODES at rtol 1e-9), latched and
+active alike, so that their paired differences carry no difference of method.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import numpy as np
 __all__ = ["FlightCase", "FlightStudy", "flight_study"]
 
 V = 8.0  # m/s: the uav's V_flight
-RTOL, ATOL = 1e-5, 1e-7
+METHOD = "etd"  # both configurations, the 99-state latched one too
 DT = 0.01
 TURB_T = 4.0  # s of each turbulent flight
 LEVELS = (1.5, 2.0)  # load factors whose exceedance the Monte Carlo counts
@@ -139,11 +140,17 @@ class FlightStudy:
                 cells.append(f"{p:.2f} [{lo:.2f}, {hi:.2f}]")
             lines.append(f"| {key} | " + " | ".join(cells) + f" | {ex['mean_peak']:.4f} |")
         d, se = self.exceedance["active"]["paired_change"]
+        z = 1.959963984540054
         lines += [
             "",
             f"Flight by flight (the same {self.flights} turbulence records with the GMS latched "
-            f"and active), the GMS changes the peak load factor by {d:+.4f} on average "
-            f"(standard error {se:.4f}).",
+            f"and active), the GMS changes the peak load factor by {d:+.4f} on average, "
+            f"95 % interval [{d - z * se:+.4f}, {d + z * se:+.4f}] (standard error {se:.4f}): "
+            + (
+                "an effect told from none."
+                if abs(d) > z * se
+                else "the interval holds zero: no effect this Monte Carlo can tell from none."
+            ),
         ]
         lines += [
             "",
@@ -206,7 +213,7 @@ def _fly(model, tr, gust, t_end: float):
     inputs = dict(tr.inputs)
     for n, tau in penetration_delays(model.inputs, model.parameters, tr.V).items():
         inputs[n] = delayed(gust, tau)
-    return simulate(model, inputs, t_end=t_end, dt=DT, x0=dict(tr.state), rtol=RTOL, atol=ATOL)
+    return simulate(model, inputs, t_end=t_end, dt=DT, x0=dict(tr.state), method=METHOD)
 
 
 def _wilson(k: int, n: int) -> tuple[float, float, float]:
@@ -221,6 +228,17 @@ def _wilson(k: int, n: int) -> tuple[float, float, float]:
     return p, max(0.0, mid - half), min(1.0, mid + half)
 
 
+def exceedance_curve(peaks) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(n, P(peak > n), lower, upper)`` at each distinct peak: the empirical
+    exceedance and its 95 % Wilson interval (so a level no flight reached has an
+    upper bound, not a zero)."""
+    x = np.sort(np.asarray(peaks, dtype=float))
+    n = np.concatenate([[x[0] - 1e-3], x])
+    k = x.size - np.searchsorted(x, n, side="right")
+    ci = np.array([_wilson(int(kk), x.size) for kk in k])
+    return n, ci[:, 0], ci[:, 1], ci[:, 2]
+
+
 def _monte_carlo(ps, folder: Path, flights: int, workers: int) -> dict[str, dict[str, Any]]:
     from ..sweep import parse_spec, read_results, run_sweep
     from ..sweep._recipe import exceed_column
@@ -233,8 +251,7 @@ def _monte_carlo(ps, folder: Path, flights: int, workers: int) -> dict[str, dict
                 "model": "uav",
                 "t_end": TURB_T,
                 "dt": DT,
-                "rtol": RTOL,
-                "atol": ATOL,
+                "method": METHOD,
                 "options": {"gms": gms, "stall": True},
                 "parameters": params,
                 "inputs": {

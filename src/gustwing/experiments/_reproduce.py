@@ -108,6 +108,11 @@ class _Progress:
             print(f"[{self.k}/{self.total}] {what} ({dt:.1f} s)", file=self.stream, flush=True)
 
 
+#: Turbulent flights per configuration in the report's flight Monte Carlo: enough for
+#: the paired GMS effect on the peak load factor to be told from none (issue 22).
+FLIGHTS = 200
+
+
 @one_blas_thread
 def reproduce(
     out: str | Path = "results",
@@ -116,7 +121,7 @@ def reproduce(
     calibrated: bool = False,
     progress: bool | Callable[[str], None] = True,
     flight: bool = True,
-    flights: int = 8,
+    flights: int = FLIGHTS,
 ) -> Reproduction:
     """Regenerate Figs. 12-18 and Table 1 with a comparison and a report.
 

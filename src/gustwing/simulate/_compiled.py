@@ -188,15 +188,15 @@ def simulate_cvodes(
 
 def _integrate(cm, sigs, names, t, x0, rtol, atol, model) -> np.ndarray:
     """The states at ``t[1:]``, integrated piece by piece between the jumps of the inputs."""
-    t_end = float(t[-1])
+    t_start, t_end = float(t[0]), float(t[-1])  # t_start > 0: the rest of an etd run
 
     def inner(pc: bool) -> np.ndarray:
         b = _snap([b for s in sigs if s.piecewise_constant is pc for b in s.breakpoints], t)
-        return b[(b > 0.0) & (b < t_end)]
+        return b[(b > t_start) & (b < t_end)]
 
     jumps = inner(True)
     kinks = np.setdiff1d(inner(False), jumps)
-    edges = [0.0, *jumps.tolist(), t_end]
+    edges = [t_start, *jumps.tolist(), t_end]
     nu = len(sigs)
     sampled = [j for j, s in enumerate(sigs) if not s.piecewise_constant]
     x = np.empty((t.size - 1, x0.size))

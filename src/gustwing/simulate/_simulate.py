@@ -23,7 +23,7 @@ __all__ = ["simulate"]
 
 _ODE_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 _IMPLICIT = ("Radau", "BDF", "LSODA")
-_METHODS = ("auto", "exact", *_ODE_METHODS, "cvodes")
+_METHODS = ("auto", "exact", *_ODE_METHODS, "cvodes", "etd")
 _PROTOCOL = ("name", "states", "inputs", "outputs", "is_linear", "rhs", "output")
 # a breakpoint this close to a grid time (relative to dt) is taken to be on it:
 # t0 = 0.3 and the grid time 0.30000000000000004 mean the same instant
@@ -150,8 +150,8 @@ def _snap(times: Sequence[float], t: np.ndarray) -> np.ndarray:
     b = np.unique(np.asarray(times, dtype=float))
     if b.size == 0:
         return b
-    h = t[-1] / (t.size - 1)
-    k = np.clip(np.rint(b / h), 0, t.size - 1).astype(int)
+    h = (t[-1] - t[0]) / (t.size - 1)
+    k = np.clip(np.rint((b - t[0]) / h), 0, t.size - 1).astype(int)
     return np.unique(np.where(np.abs(b - t[k]) <= _SNAP * h, t[k], b))
 
 
@@ -172,7 +172,7 @@ def _sample(sig: Signal, t: np.ndarray, name: str) -> np.ndarray:
         return _values(sig, t, name)
     # a piecewise-constant signal is sampled in the middle of the piece that
     # starts at each grid time: robust to rounding of switching times
-    h = t[-1] / (t.size - 1)
+    h = (t[-1] - t[0]) / (t.size - 1)
     bps = _snap(sig.breakpoints, t)
     nxt = np.append(t[1:], t[-1] + h)
     idx = np.searchsorted(bps, t, side="right")
@@ -328,8 +328,8 @@ def _simulate(
     dt: float,
     x0: Mapping[str, float] | np.ndarray | Sequence[float] | None = None,
     method: str = "auto",
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
+    rtol: float | None = None,
+    atol: float | None = None,
 ) -> SimulationResult:
     """Simulate a model from ``t = 0`` to ``t_end`` on the grid ``0, dt, ..., t_end``.
 
@@ -361,14 +361,24 @@ def _simulate(
         per piece, the others sampled at the grid and the breakpoints and
         interpolated linearly in between (first-order hold); see
         :mod:`gustwing.simulate._compiled`.
+        ``"etd"``: a compiled bond-graph model by the exponential integrator
+        ETD2RK on its linearisation at ``x0`` (:mod:`gustwing.simulate._etd`):
+        for stiff models that stay near an operating point (the flying uav
+        from its trim), with error control, refreshes of the linearisation and
+        a fallback to CVODES where it cannot hold its tolerance.
         ``"RK45"``, ``"DOP853"``, ``"Radau"``, ``"BDF"``, ``"LSODA"``:
         :func:`scipy.integrate.solve_ivp` on the interpretive right-hand side
         (the reference), run piecewise between the inputs' breakpoints, the
         inputs evaluated exactly. ``"auto"``: ``"exact"`` if the model is
-        linear, else ``"cvodes"`` for a bond-graph model (one with
-        ``compiled()``) and ``"LSODA"`` for any other.
-    rtol, atol : float
-        Relative and absolute tolerances of the integrator (ignored by "exact").
+        linear; for a bond-graph model (one with ``compiled()``) ``"etd"``
+        where it applies (no tolerance given and at least
+        :data:`ETD_MIN_STATES` states: the flying uav; it hands over to CVODES
+        by itself where it cannot hold its tolerance), else ``"cvodes"``;
+        ``"LSODA"`` for any other.
+    rtol, atol : float, optional
+        Relative and absolute tolerances of the integrator (ignored by
+        "exact"); by default 1e-8 and 1e-10, and for "etd" its own measure's
+        1e-3 and 1e-9 (:data:`gustwing.simulate._etd.DEFAULT_RTOL`).
 
     Returns
     -------
@@ -383,7 +393,9 @@ def _simulate(
         The solver failed, or the model's functions return the wrong shape.
     """
     meth = _method(method)
-    rtol, atol = _positive(rtol, "rtol"), _positive(atol, "atol")
+    given = rtol is not None or atol is not None
+    rtol = None if rtol is None else _positive(rtol, "rtol")
+    atol = None if atol is None else _positive(atol, "atol")
     model, states, in_names, out_names, is_linear = _describe(system)
     # the result holds t, the states, the outputs and the inputs
     t = _grid(t_end, dt, 1 + len(states) + len(out_names) + len(in_names), f"simulate {model}")
@@ -413,12 +425,21 @@ def _simulate(
         in_names = ss.inputs
     x0v = _initial(x0, states, model)
     compiled = getattr(system, "compiled", None)
-    if meth == "cvodes" and (ss is not None or not callable(compiled)):
+    if meth in ("cvodes", "etd") and (ss is not None or not callable(compiled)):
         raise InputError(
-            f"{model}: method 'cvodes' needs a bond-graph model (with compiled()), found "
+            f"{model}: method '{meth}' needs a bond-graph model (with compiled()), found "
             f"{type(system).__name__}; use 'exact' or one of {', '.join(_ODE_METHODS)}"
         )
-    if meth == "cvodes" or (meth == "auto" and not is_linear and callable(compiled)):
+    if meth == "auto" and not is_linear and callable(compiled):
+        meth = "etd" if not given and len(states) >= ETD_MIN_STATES else "cvodes"
+    if meth == "etd":
+        from ._etd import DEFAULT_ATOL, DEFAULT_RTOL, simulate_etd
+
+        tol = (rtol or DEFAULT_RTOL, atol or DEFAULT_ATOL)
+        x, y, u, how = simulate_etd(compiled(), sigs, in_names, t, x0v, *tol, model)
+        return SimulationResult(t, x, y, u, states, out_names, in_names, model, how)
+    rtol, atol = rtol or 1e-8, atol or 1e-10
+    if meth == "cvodes":
         from ._compiled import simulate_cvodes
 
         x, y, u = simulate_cvodes(compiled(), sigs, in_names, t, x0v, rtol, atol, model)
@@ -458,6 +479,11 @@ def _simulate(
             f"(solver {solver}), from finite states"
         )
     return SimulationResult(t, x, y, u, states, out_names, in_names, model, solver)
+
+
+#: Fewest states for which "auto" takes "etd" (the flying uav has 355; a smaller
+#: model is as fast on CVODES, at its tighter default tolerance).
+ETD_MIN_STATES = 200
 
 
 def _check_shape(value: Any, n: int, what: str, model: str) -> np.ndarray:

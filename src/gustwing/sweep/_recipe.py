@@ -62,8 +62,8 @@ class Recipe:
     history: bool
     schedule: str = ""
     gating: str = "gated"
-    rtol: float = 1e-8
-    atol: float = 1e-10
+    rtol: float | None = None
+    atol: float | None = None
     controller: str = ""
 
     def to_dict(self) -> dict[str, Any]:
@@ -81,11 +81,8 @@ class Recipe:
             "rms": self.rms,
             "exceed": {o: list(v) for o, v in self.exceed},
             "history": self.history,
-            **(
-                {"rtol": self.rtol, "atol": self.atol}
-                if (self.rtol, self.atol) != (1e-8, 1e-10)
-                else {}
-            ),
+            **({"rtol": self.rtol} if self.rtol is not None else {}),
+            **({"atol": self.atol} if self.atol is not None else {}),
             # only when set: the fingerprints of earlier sweeps stay what they were
             **({"schedule": self.schedule} if self.schedule else {}),
             **({"gating": self.gating} if self.gating != "gated" else {}),

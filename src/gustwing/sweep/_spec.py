@@ -233,9 +233,9 @@ def _parse(data, source, base_dir, extra_files, set_values, option_overrides) ->
 
     t_end = _positive(data, "t_end")
     dt = _positive(data, "dt")
-    # the solver's tolerances (simulate's defaults unless given)
-    rtol = _positive(data, "rtol", "relative tolerance") if "rtol" in data else 1e-8
-    atol = _positive(data, "atol", "absolute tolerance") if "atol" in data else 1e-10
+    # the solver's tolerances (None: simulate's defaults for the method it takes)
+    rtol = _positive(data, "rtol", "relative tolerance") if "rtol" in data else None
+    atol = _positive(data, "atol", "absolute tolerance") if "atol" in data else None
     method = data.get("method", "auto")
     from ..simulate._simulate import _grid, _method
 
