@@ -117,14 +117,14 @@ class _Linear:
 class _Step:
     """One step's matrices. With ``P1 A = e^{hA} - I`` and ``h P2 A = P1 - h I`` the
     scheme needs no product with ``A``: ``a = x_n + P1 f_n`` and the correction is
-    ``P2 (f_a - f_n) - M f_n``, ``M = (P1/h - I) P1``; ``CP2B`` is the outputs' share
+    ``P2 (f_a - f_n) - M f_n``, ``M = (P1/h - I) P1``; ``CEP2B`` is the outputs' share
     of the linear inputs' correction (exact, so not an error)."""
 
     h: float
     P1M: np.ndarray  # [P1; M], stacked: one product a step
     P2: np.ndarray
-    C: np.ndarray
-    CP2B: np.ndarray
+    CE: np.ndarray  # the outputs' Jacobian times e^{hA}
+    CEP2B: np.ndarray
 
     @classmethod
     def of(cls, lv: PhiLevel, B: np.ndarray, C: np.ndarray) -> _Step:  # noqa: N803
@@ -132,8 +132,8 @@ class _Step:
         # the outputs see the error as it stands one step later, e^{hA} e: a stiff
         # mode's share (the PZT's 1e-6 s circuit, slaved to the forces, whose
         # estimate does not shrink with h) is gone by then; the slow modes carry it on
-        CF = C @ lv.E  # noqa: N806
-        return cls(lv.h, np.vstack([lv.P1, M]), lv.P2, CF, CF @ (lv.P2 @ B))
+        CE = C @ lv.E  # noqa: N806
+        return cls(lv.h, np.vstack([lv.P1, M]), lv.P2, CE, CE @ (lv.P2 @ B))
 
 
 def _linear(cm: Any, t0: float, x: np.ndarray, u: np.ndarray, held: np.ndarray) -> _Linear:
@@ -163,7 +163,7 @@ def _linear(cm: Any, t0: float, x: np.ndarray, u: np.ndarray, held: np.ndarray) 
 def _segments(sigs: list[Signal], names: tuple[str, ...], t: np.ndarray):
     """The steps of the run: ``(a, b, u_a, u_b, k)`` with ``k`` the grid index reached
     at ``b`` (or -1 inside a grid step split at a jump)."""
-    from ._simulate import _sample_all, _snap, _values
+    from ._simulate import _sample_all, _snap
 
     u_grid = _sample_all(sigs, names, t)
     pc = np.array([s.piecewise_constant for s in sigs], dtype=bool)
@@ -186,21 +186,21 @@ def _segments(sigs: list[Signal], names: tuple[str, ...], t: np.ndarray):
         pts = [a, *split[k].tolist(), b]
         for i in range(len(pts) - 1):
             lo, hi = pts[i], pts[i + 1]
-            mid = np.array([0.5 * (lo + hi)])
-            ua = np.array(
-                [
-                    _values(s, mid if s.piecewise_constant else np.array([lo]), n)[0]
-                    for s, n in zip(sigs, names, strict=True)
-                ]
-            )
-            ub = np.array(
-                [
-                    _values(s, mid if s.piecewise_constant else np.array([hi]), n)[0]
-                    for s, n in zip(sigs, names, strict=True)
-                ]
-            )
+            ua, ub = (_inputs_at(sigs, names, 0.5 * (lo + hi), end) for end in (lo, hi))
             segs.append((lo, hi, ua, ub, k + 1 if i == len(pts) - 2 else -1))
     return u_grid, segs
+
+
+def _inputs_at(sigs: list[Signal], names: tuple[str, ...], mid: float, end: float) -> np.ndarray:
+    """Every input at one end of a piece: a held one at the piece's middle."""
+    from ._simulate import _values
+
+    return np.array(
+        [
+            _values(s, np.array([mid if s.piecewise_constant else end]), n)[0]
+            for s, n in zip(sigs, names, strict=True)
+        ]
+    )
 
 
 class _Stepper:
@@ -235,8 +235,9 @@ class _Stepper:
             pred = x + pm[:n]
             corr = st.P2 @ (f(ta + h, pred, u0 + du) - fn) - pm[n:]
             x = pred + corr
-            # the nonlinear remainder's share of the correction, on the outputs
-            est = np.abs(st.C @ corr - st.CP2B @ du)
+            # the nonlinear remainder's share of the correction, on the outputs, as it
+            # stands one step later
+            est = np.abs(st.CE @ corr - st.CEP2B @ du)
             if not np.all(np.isfinite(x)):
                 return x, None
             worst = est if worst is None else np.maximum(worst, est)
