@@ -85,9 +85,10 @@ def main() -> None:
     print(f"2. {t_end:g} s through moderate Dryden turbulence, 0.01 s grid")
     rows, runs = [], {}
 
-    def timed(label, system, trim_, **tol):
+    def timed(label, system, trim_, gust_of=None, **tol):
+        g = gusts(gust_of or system, trim_)
         t0 = time.perf_counter()
-        runs[label] = fly(system, trim_, t_end, gusts(system, trim_), **tol)
+        runs[label] = fly(system, trim_, t_end, g, **tol)
         rows.append((label, time.perf_counter() - t0))
         print(f"   {label:<52} {rows[-1][1]:8.2f} s  ({runs[label].method})", flush=True)
 
@@ -106,7 +107,7 @@ def main() -> None:
     timed("uav, GMS latched (99 states), etd", off, tr_off, method="etd")
     timed("uav, GMS latched (99 states), cvodes rtol 1e-8", off, tr_off, method="cvodes")
     ss = model.linearize(dict(tr.state), dict(tr.inputs))
-    timed("its linearisation at the trim, exact LTI path", ss, tr)
+    timed("its linearisation at the trim, exact LTI path", ss, tr, gust_of=model)
     base = rows[2][1]
     print("   all, as ratios to cvodes at rtol 1e-8:")
     for label, t in rows:

@@ -36,9 +36,7 @@ from __future__ import annotations
 import contextlib
 import io
 import re
-import threading
 import warnings
-from collections import OrderedDict
 from itertools import pairwise
 from typing import Any
 
@@ -48,6 +46,7 @@ import numpy as np
 from ..bondgraph._compiled import _columns
 from ..errors import ModelError
 from ..signals import Signal
+from ._kept import Kept
 from ._simulate import _snap, _values
 
 __all__ = ["simulate_cvodes", "clear_integrators"]
@@ -61,15 +60,12 @@ MAX_STEPS = 100_000
 DENSE_STATES = 1500
 
 
-_INTEGRATORS: OrderedDict[tuple, Any] = OrderedDict()
-_INTEGRATORS_SIZE = 64
-_LOCK = threading.Lock()
+_INTEGRATORS = Kept(64)
 
 
 def clear_integrators() -> None:
     """Forget the kept integrators (as in a new process); for benchmarks and tests."""
-    with _LOCK:
-        _INTEGRATORS.clear()
+    _INTEGRATORS.clear()
 
 
 def _integrator(cm: Any, n_samples: int, tout: tuple[float, ...], rtol, atol) -> Any:
@@ -85,11 +81,11 @@ def _integrator(cm: Any, n_samples: int, tout: tuple[float, ...], rtol, atol) ->
     """
     fns = cm.functions
     key = (fns.key, n_samples, tout, float(rtol), float(atol))
-    with _LOCK:
-        F = _INTEGRATORS.get(key)
-        if F is not None:
-            _INTEGRATORS.move_to_end(key)
-            return F
+    return _INTEGRATORS.get(key, lambda: _build(fns, n_samples, tout, rtol, atol))
+
+
+def _build(fns, n_samples: int, tout: tuple[float, ...], rtol, atol) -> Any:
+    """The integrator of :func:`_integrator` (not kept)."""
     nx, nu = fns.sizes[:2]
     nr = fns.sizes[8]
     tau = ca.MX.sym("tau")
@@ -117,12 +113,7 @@ def _integrator(cm: Any, n_samples: int, tout: tuple[float, ...], rtol, atol) ->
         # uav: LAPACK's LU 15x faster than CasADi's sparse QR, 7x than CSparse's LU)
         "linear_solver": "lapacklu" if nx <= DENSE_STATES else "qr",
     }
-    F = ca.integrator("cvodes", "cvodes", dae, 0.0, list(tout), opts)
-    with _LOCK:
-        _INTEGRATORS[key] = F
-        while len(_INTEGRATORS) > _INTEGRATORS_SIZE:
-            _INTEGRATORS.popitem(last=False)
-    return F
+    return ca.integrator("cvodes", "cvodes", dae, 0.0, list(tout), opts)
 
 
 def simulate_cvodes(

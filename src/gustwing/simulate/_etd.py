@@ -47,8 +47,6 @@ CVODES at rtol 1e-9: see ``docs/flight.md`` (Speed) and ``tests/simulate/test_et
 
 from __future__ import annotations
 
-import threading
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -57,6 +55,7 @@ import numpy as np
 from ..bondgraph._compiled import _columns
 from ..errors import ModelError
 from ..signals import Signal
+from ._kept import Kept
 from ._phi import PhiLevel, phi_levels
 
 __all__ = ["simulate_etd", "EtdStats", "DEFAULT_RTOL", "DEFAULT_ATOL"]
@@ -73,15 +72,12 @@ MAX_REFRESHES = 2
 #: CVODES' tolerances for the rest of a run the method cannot hold.
 FALLBACK_RTOL, FALLBACK_ATOL = 1e-5, 1e-7
 
-_CACHE: OrderedDict[tuple, Any] = OrderedDict()
-_CACHE_SIZE = 8
-_LOCK = threading.Lock()
+_KEPT = Kept(8)
 
 
 def clear_etd_cache() -> None:
     """Forget the kept linearisations and matrix functions (for benchmarks and tests)."""
-    with _LOCK:
-        _CACHE.clear()
+    _KEPT.clear()
 
 
 @dataclass
@@ -143,21 +139,12 @@ def _linear(cm: Any, t0: float, x: np.ndarray, u: np.ndarray, held: np.ndarray) 
     flights of a Monte Carlo share one (any ``A`` gives the same consistent scheme;
     one close to the trajectory, fewer substeps)."""
     key = (cm.functions.key, cm.r.tobytes(), x.tobytes(), u[held].tobytes(), float(t0))
-    with _LOCK:
-        got = _CACHE.get(key)
-        if got is not None:
-            _CACHE.move_to_end(key)
-            return got
-    lin = _Linear(
-        cm.jac_x(t0, x, u).toarray(),
-        cm.jac_u(t0, x, u).toarray(),
-        cm.out_jac_x(t0, x, u).toarray(),
-    )
-    with _LOCK:
-        _CACHE[key] = lin
-        while len(_CACHE) > _CACHE_SIZE:
-            _CACHE.popitem(last=False)
-    return lin
+
+    def build() -> _Linear:
+        jac = (cm.jac_x(t0, x, u), cm.jac_u(t0, x, u), cm.out_jac_x(t0, x, u))
+        return _Linear(*(j.toarray() for j in jac))
+
+    return _KEPT.get(key, build)
 
 
 def _segments(sigs: list[Signal], names: tuple[str, ...], t: np.ndarray):
