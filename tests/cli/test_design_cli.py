@@ -1,16 +1,22 @@
 """``gustwing design`` with every controller kind on wing-gms and uav, and
 ``gustwing simulate --controller``: the files written, the loop closed, and one
-error line for each mistake."""
+error line for each mistake. Every H-infinity ``design.json`` carries a ``gamma``
+its closed loop on the plant it was synthesised on achieves (rebuilt here from the
+file, issue 21: docs/control.md's uav command is ``_uav("hinf")``); where none is
+achieved, one error line and no file."""
 
 from __future__ import annotations
 
 import csv
 import json
 
+import control as ct
 import numpy as np
 import pytest
 
 from gustwing.cli import main
+from gustwing.control import hinf_norm
+from gustwing.control._loop import statespace_from_dict
 
 FEATHER = ["feather", "--set", "K_ctl=0", "--disturbance", "gust", "--control", "i_cmd"]
 FEATHER += ["--measure", "V_pzt", "--output", "theta", "--noise", "0.01"]
@@ -63,6 +69,74 @@ def test_every_kind_designs_on_the_wing_and_the_uav(model, kind, tmp_path, capsy
     if model == "uav" and kind != "local":
         # the trim's load factor (cos gamma) is what the controller reads about
         assert rec["operating_point"]["measurements"]["nz"] == pytest.approx(0.997, abs=1e-3)
+    if kind == "hinf":  # on the uav: docs/control.md's command, issue 21's
+        assert f"gamma {rec['gamma']:.6g}" in out
+        _assert_achieves_its_gamma(rec)
+    else:
+        assert rec["gamma"] is None and rec["hinf_synthesis"] is None
+    if kind != "local":  # the truncation it was designed on, through the same connections
+        s = rec["synthesis_plant"]
+        assert len(s["states"]) == rec["order"] and s["inputs"] == rec["plant"]["inputs"]
+
+
+def _ss(d: dict) -> ct.StateSpace:
+    s = statespace_from_dict(d)
+    return ct.ss(s.A, s.B, s.C, s.D)
+
+
+def _assert_achieves_its_gamma(rec: dict) -> None:
+    """The controller of ``rec`` (a design.json) closed around the plant it was
+    synthesised on (``synthesis_plant``, else ``plant``) by python-control's LFT
+    is stable with an H-infinity norm (Slycot's AB13DD, and the frequency sweep of
+    ``hinf_norm``, independent of it) of at most ``gamma``: the one it reports as
+    ``hinf_synthesis``; and ``hinf_norm`` is the full closed loop's. 1e-6: the
+    design's own acceptance tolerance, over AB13DD's 1e-10 and two LFTs' rounding
+    (1e-12 measured on the uav: sweep and AB13DD agree to 2e-12)."""
+    plant = _ss(rec["synthesis_plant"] or rec["plant"])
+    nu, ny = len(rec["connections"]["controls"]), len(rec["connections"]["measurements"])
+    cl = plant.lft(_ss(rec["controller"]), nu, ny)
+    assert np.max(np.linalg.eigvals(cl.A).real) < 0
+    peak = float(ct.linfnorm(cl)[0])
+    assert peak <= rec["gamma"] * (1 + 1e-6), (peak, rec["gamma"])
+    assert peak == pytest.approx(rec["hinf_synthesis"], rel=1e-6)
+    assert hinf_norm(cl)[0] == pytest.approx(peak, rel=1e-6)
+    assert rec["gamma_opt"] <= rec["gamma"]
+    full = float(ct.linfnorm(_ss(rec["closed_loop"]))[0])
+    assert full == pytest.approx(rec["hinf_norm"], rel=1e-6)
+
+
+def test_hinf_on_the_feather_achieves_its_gamma(tmp_path, capsys) -> None:
+    assert main(["design", *FEATHER, "--controller", "hinf", "--out", str(tmp_path)]) == 0
+    rec = json.loads((tmp_path / "design.json").read_text())
+    assert rec["synthesis_plant"] is None  # the full plant
+    _assert_achieves_its_gamma(rec)
+
+
+@pytest.mark.parametrize(
+    "controller, words",
+    [
+        # a mode of its own that is unstable: no closed loop is stable
+        ((np.array([[1.0]]), np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1))), "unstable"),
+        # no feedback: a stable loop with the open loop's norm, above every gamma tried
+        ((-np.eye(1), np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1))), "norm is"),
+    ],
+)
+def test_hinf_that_achieves_no_gamma_is_one_line_and_no_file(
+    monkeypatch, controller, words, tmp_path, capsys
+) -> None:
+    """A synthesis whose controllers miss every gamma (SB10FD made to return a bad
+    one, SB10AD an optimum of 1e-9 so that every gamma tried lies below the open
+    loop's norm): ``design`` says so in one line, exit 2, and writes nothing."""
+    import slycot
+
+    monkeypatch.setattr(slycot, "sb10ad", lambda *a, **k: (1e-9,))
+    monkeypatch.setattr(slycot, "sb10fd", lambda *a, **k: (*controller, np.ones(4)))
+    out = tmp_path / "d"
+    assert main(["design", *FEATHER, "--controller", "hinf", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: hinf:"), err
+    assert "no central controller achieves its gamma" in err and words in err
+    assert not out.exists()
 
 
 def test_simulate_closes_the_loop_and_says_what_the_coils_did(tmp_path, capsys) -> None:

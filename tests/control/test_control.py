@@ -7,7 +7,11 @@
   1e-7 between the first two (quad's tolerance), 1e-4 for the impulse's
   trapezoidal rule on its geometric grid.
 * H-infinity: the achieved norm (a frequency sweep refined) is at most the gamma
-  hinfsyn reports and equals Slycot's AB13DD (python-control's linfnorm) to 1e-6.
+  the design reports and equals Slycot's AB13DD (python-control's linfnorm) to
+  1e-6; on random plants too, the closed loop rebuilt by python-control's LFT;
+  where SB10AD's optimum is wrong (made so here) the design still achieves its
+  gamma, at 1.1 times the optimum found by bisection (where no gamma is
+  achieved: tests/cli/test_design_cli.py).
 * The closed loop equals python-control's LFT of the same systems, in frequency
   response and in simulation.
 * No stabilising controller beats the H2-optimal one: the H-infinity design's
@@ -32,6 +36,7 @@ from gustwing.control import (
     h2_norm_frequency,
     h2_norm_impulse,
     hinf,
+    hinf_norm,
     local,
     lqg,
     plant,
@@ -119,14 +124,94 @@ def test_h2_norm_three_ways(designs, feather_plant, kind: str) -> None:
     assert h2_norm_impulse(cl) == pytest.approx(g, rel=1e-4)
 
 
-def test_hinf_achieves_its_gamma(designs) -> None:
+def test_hinf_achieves_its_gamma(designs, feather_plant) -> None:
     d = designs["hinf"]
     assert d.gamma is not None and d.hinf_norm <= d.gamma * (1 + 1e-9)
     sys = ct.ss(d.closed_loop.A, d.closed_loop.B, d.closed_loop.C, d.closed_loop.D)
     slycot_norm = float(ct.linfnorm(sys)[0])
     assert d.hinf_norm == pytest.approx(slycot_norm, rel=1e-6)
+    # the sweep, independent of AB13DD: 0.1865 against gamma 0.1940
+    assert hinf_norm(d.closed_loop)[0] == pytest.approx(slycot_norm, rel=1e-6)
     # and the H-infinity design has the smallest peak of the four
     assert d.hinf_norm <= min(x.hinf_norm for x in designs.values()) * (1 + 1e-6)
+    # SB10AD's optimum holds on the feather: the design sits at 1.1 times it, on the
+    # full plant (no truncation), where the synthesis norm is the closed loop's
+    assert d.gamma == pytest.approx(1.1 * d.gamma_opt, rel=1e-12)
+    assert d.synthesis_plant is None and d.hinf_synthesis == pytest.approx(d.hinf_norm, rel=1e-6)
+    _assert_achieves_its_gamma(feather_plant, d)
+
+
+def _assert_achieves_its_gamma(p, d) -> None:
+    """The design's closed loop on the plant it was synthesised on (its truncation,
+    else the plant), rebuilt by python-control's LFT, is stable and its AB13DD norm
+    at most ``gamma``, and is the ``hinf_synthesis`` it reports. 1e-6: the design's
+    own acceptance tolerance (AB13DD's 1e-10 and the rounding of two LFTs formed
+    differently, 1e-12 measured)"""
+    s = d.synthesis_plant if d.synthesis_plant is not None else p.P
+    k = d.controller
+    cl = ct.ss(s.A, s.B, s.C, s.D).lft(ct.ss(k.A, k.B, k.C, k.D), p.n_u, p.n_y)
+    assert np.max(np.linalg.eigvals(cl.A).real) < 0
+    peak = float(ct.linfnorm(cl)[0])
+    assert peak <= d.gamma * (1 + 1e-6), (peak, d.gamma)
+    assert peak == pytest.approx(d.hinf_synthesis, rel=1e-6)
+    assert d.gamma_opt <= d.gamma
+
+
+def _random_plant(seed: int):
+    """A random plant of 2 to 4 states, most of them unstable: two disturbances,
+    one control, two measurements, one output and one measurement weighed."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 5))
+    ss = StateSpace(
+        rng.normal(size=(n, n)) - rng.uniform(-0.5, 1.5) * np.eye(n),
+        rng.normal(size=(n, 3)),
+        rng.normal(size=(3, n)),
+        np.zeros((3, 3)),
+        tuple(f"x{i}" for i in range(n)),
+        ("w1", "w2", "u"),
+        ("z", "y1", "y2"),
+        name=f"random{seed}",
+    )
+    return plant(
+        ss,
+        disturbances=["w1", "w2"],
+        controls=["u"],
+        measurements=["y1", "y2"],
+        performance=["z", "y1"],
+        effort=float(rng.uniform(0.05, 1.0)),
+        noise=float(rng.uniform(0.01, 0.5)),
+    )
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_every_reported_gamma_is_achieved_on_random_plants(seed: int) -> None:
+    # the norm at 1.1 times the optimum sits 0.3 % to 8 % below gamma on these
+    # (seeds 0 to 39 measured), so the 1e-6 tolerance leaves a controller that
+    # misses its gamma no room
+    p = _random_plant(seed)
+    _assert_achieves_its_gamma(p, hinf(p))
+
+
+def test_a_wrong_optimum_is_replaced_by_the_smallest_achieved_gamma(
+    monkeypatch, feather_plant, designs
+) -> None:
+    """SB10AD reporting a gamma no controller achieves (as on the uav, where it judges
+    a gamma by the closed loop's stability alone): the design's gamma is achieved all
+    the same, 1.1 times the smallest achieved gamma a bisection finds, which is
+    SB10AD's true optimum to the bisection's resolution."""
+    import slycot
+
+    from gustwing.control._design import GAMMA_RTOL
+
+    monkeypatch.setattr(slycot, "sb10ad", lambda *a, **k: (0.3 * designs["hinf"].gamma_opt,))
+    d = hinf(feather_plant)
+    _assert_achieves_its_gamma(feather_plant, d)
+    assert d.gamma == pytest.approx(1.1 * d.gamma_opt, rel=1e-12)
+    # the bisection brackets the smallest achieved gamma to GAMMA_RTOL from above;
+    # SB10AD's own is accurate to sqrt(eps) (1.0029 measured: the central controller
+    # fails a hair above the optimum, where it is ill-conditioned)
+    ratio = d.gamma_opt / designs["hinf"].gamma_opt
+    assert 1 - 1e-6 <= ratio <= 1 + GAMMA_RTOL
 
 
 def test_no_controller_beats_the_h2_optimum(designs) -> None:

@@ -126,7 +126,12 @@ def cmd_design(args) -> int:
     fig = design_figure(p, d)
     files.append(out / "design.png")
     fig.savefig(files[-1], dpi=110)
-    extra = f", gamma {d.gamma:.6g}" if d.gamma is not None else ""
+    extra = ""
+    if d.gamma is not None:  # H-infinity: the gamma its closed loop achieves, checked
+        extra = f", gamma {d.gamma:.6g} (optimum {d.gamma_opt:.6g}"
+        if d.order is not None:  # the bound is the truncation's closed loop's
+            extra += f"; {d.hinf_synthesis:.6g} on the truncation"
+        extra += ")"
     extra += f", gain {d.gain:.6g}" if d.gain is not None else ""
     worst = min((m.disk_margin for m in d.margins), default=math.inf)
     print(

@@ -10,10 +10,15 @@ controller), its poles and its H2 and H-infinity norms.
   and the Kalman gain of unit disturbance and ``noise^2`` measurement
   intensities, joined as an observer-based controller.
 * ``h2``, ``hinf``: python-control's ``h2syn`` (Slycot's SB10HD), and for
-  H-infinity the optimal gamma by Slycot's SB10AD (what ``hinfsyn`` calls) and
-  the central controller at 1.1 times it (or 1.25, 1.5, 2, 3: the first whose
-  Riccati solutions are well conditioned) by SB10FD (at the optimum itself the
-  controller is ill-conditioned), on the same plant.
+  H-infinity the central controller by Slycot's SB10FD at 1.1 times the optimal
+  gamma (at the optimum itself the controller is ill-conditioned), accepted
+  only when its closed loop on the synthesis plant is stable and its norm
+  (AB13DD) is at most that gamma. The optimum is Slycot's SB10AD's (what
+  ``hinfsyn`` calls) when that holds; SB10AD's bisection tests the closed
+  loop's stability, not its norm, and on an ill-conditioned plant (the uav) its
+  gamma is one no controller achieves, so failing that the optimum is the
+  smallest gamma whose central controller achieves it (a bisection); no such
+  gamma is a :class:`~gustwing.errors.ModelError`.
 * ``local``: the paper's architecture, each measurement fed back to its own
   control with one gain, ``u_i = k y_i`` (decentralised; static, or through a
   first-order filter ``k/(tau s + 1)``), ``k`` given (the paper's calibrated
@@ -64,7 +69,16 @@ class Design:
         on ``z`` when ``w`` is its forming filter's white noise): finite for a
         static law, through which white measurement noise would pass unfiltered.
     gamma : float or None
-        The bound ``hinfsyn`` reports (H-infinity designs).
+        H-infinity designs: the gamma the controller was synthesised at, which its
+        closed loop on the synthesis plant achieves (``hinf_synthesis <= gamma``).
+    gamma_opt : float or None
+        H-infinity designs: the optimal gamma ``gamma`` is a multiple of (1.1
+        times, unless the controller there does not achieve it): SB10AD's, or
+        where no controller achieves 1.1 times that, the smallest gamma found
+        (to :data:`GAMMA_RTOL`) whose central controller achieves it.
+    hinf_synthesis : float or None
+        H-infinity designs: the closed loop's H-infinity norm on the synthesis
+        plant (the truncation's when ``order`` is given; else ``hinf_norm``).
     gain : float or None
         The local law's gain ``k`` in ``u_i = k y_i`` (local designs).
     tau : float or None
@@ -72,6 +86,9 @@ class Design:
     order : int or None
         The order of the balanced truncation the synthesis ran on (None: the full
         plant); the closed loop is always the full plant's.
+    synthesis_plant : StateSpace or None
+        That truncation, with the plant's inputs and outputs (None: the full
+        plant, or a local law).
     margins : tuple of LoopMargins
         Per control channel, the other loops closed.
     """
@@ -87,6 +104,9 @@ class Design:
     tau: float | None = None
     margins: tuple[LoopMargins, ...] = ()
     h2_disturbance: float = float("nan")
+    gamma_opt: float | None = None
+    hinf_synthesis: float | None = None
+    synthesis_plant: StateSpace | None = None
 
     @property
     def poles(self) -> np.ndarray:
@@ -102,12 +122,15 @@ class Design:
             "h2_disturbance": self.h2_disturbance,
             "hinf_norm": self.hinf_norm,
             "gamma": self.gamma,
+            "gamma_opt": self.gamma_opt,
+            "hinf_synthesis": self.hinf_synthesis,
             "gain": self.gain,
             "tau": self.tau,
             "order": self.order,
             "margins": [m.to_dict() for m in self.margins],
             "controller": self.controller.to_dict(),
             "closed_loop": self.closed_loop.to_dict(),
+            "synthesis_plant": _dict_or_none(self.synthesis_plant),
         }
 
     def to_json(self) -> str:
@@ -125,7 +148,12 @@ class Design:
         ]
         rows += [
             [k, f"{v:.6g}"]
-            for k, v in (("gamma", self.gamma), ("gain", self.gain))
+            for k, v in (
+                ("gamma", self.gamma),
+                ("optimal gamma", self.gamma_opt),
+                ("H-infinity norm on the synthesis plant", self.hinf_synthesis),
+                ("gain", self.gain),
+            )
             if v is not None
         ]
         marg = [
@@ -158,7 +186,10 @@ def design_record(
     measurement averages), ``D22`` (the measurements' direct dependence on the
     controls) and ``operating_point``: the measurements' and controls' values
     where the model was linearised, from ``outputs`` and ``inputs`` (the model's
-    values there, by name; default zero: a linear model)."""
+    values there, by name; default zero: a linear model). ``synthesis_plant``: the
+    balanced truncation a design with ``order`` was synthesised on (else null),
+    with ``plant``'s inputs and outputs; an H-infinity design's ``gamma`` bounds
+    its closed loop there (``hinf_synthesis``)."""
     nz, nwv = p.n_z, p.n_w + p.n_v
     outs, ins = outputs or {}, inputs or {}
     op = {
@@ -177,6 +208,8 @@ def design_record(
         "h2_disturbance": d.h2_disturbance,
         "hinf_norm": d.hinf_norm,
         "gamma": d.gamma,
+        "gamma_opt": d.gamma_opt,
+        "hinf_synthesis": d.hinf_synthesis,
         "gain": d.gain,
         "tau": d.tau,
         "order": d.order,
@@ -200,34 +233,27 @@ def design_record(
         "operating_point": op,
         "D22": p.blocks()["D22"].tolist(),
         "plant": p.P.to_dict(),
+        # the truncation the synthesis ran on (null: ``plant`` itself), through the
+        # same connections: an H-infinity design's gamma bounds its closed loop
+        "synthesis_plant": _dict_or_none(d.synthesis_plant),
         "controller": d.controller.to_dict(),
         "closed_loop": d.closed_loop.to_dict(),
     }
 
 
+def _dict_or_none(ss: StateSpace | None) -> dict | None:
+    return None if ss is None else ss.to_dict()
+
+
 def closed_loop(p: Plant, k: StateSpace) -> StateSpace:
     """The lower LFT of the plant ``p`` with the controller ``k`` (``u = K y``):
     from ``[w; v]`` to ``z``. Needs ``I - D22 Dk`` invertible."""
-    b = p.blocks()
-    Ak, Bk, Ck, Dk = k.A, k.B, k.C, k.D  # noqa: N806
-    if Bk.shape[1] != p.n_y or Ck.shape[0] != p.n_u:
+    if k.B.shape[1] != p.n_y or k.C.shape[0] != p.n_u:
         raise InputError(
             f"controller: expected {p.n_y} inputs and {p.n_u} outputs, found "
-            f"{Bk.shape[1]} and {Ck.shape[0]}"
+            f"{k.B.shape[1]} and {k.C.shape[0]}"
         )
-    M = np.eye(p.n_u) - Dk @ b["D22"]  # noqa: N806
-    Minv = np.linalg.inv(M)  # noqa: N806
-    # u = Minv (Ck xk + Dk (C2 x + D21 w))
-    Uu = Minv @ np.hstack([Dk @ b["C2"], Ck])  # noqa: N806 - u from [x; xk]
-    Uw = Minv @ Dk @ b["D21"]  # noqa: N806 - u from w
-    Y = np.hstack([b["C2"], np.zeros((p.n_y, Ak.shape[0]))]) + b["D22"] @ Uu  # noqa: N806
-    Yw = b["D21"] + b["D22"] @ Uw  # noqa: N806
-    nx = b["A"].shape[0]
-    A = np.block([[b["A"], np.zeros((nx, Ak.shape[0]))], [np.zeros((Ak.shape[0], nx)), Ak]])  # noqa: N806
-    A = A + np.vstack([b["B2"] @ Uu, Bk @ Y])  # noqa: N806
-    B = np.vstack([b["B1"] + b["B2"] @ Uw, Bk @ Yw])  # noqa: N806
-    C = np.hstack([b["C1"], np.zeros((p.n_z, Ak.shape[0]))]) + b["D12"] @ Uu  # noqa: N806
-    D = b["D11"] + b["D12"] @ Uw  # noqa: N806
+    A, B, C, D = _lft(p.blocks(), k.A, k.B, k.C, k.D)  # noqa: N806
     n_wv = p.n_w + p.n_v
     return StateSpace(
         A,
@@ -239,6 +265,32 @@ def closed_loop(p: Plant, k: StateSpace) -> StateSpace:
         p.P.outputs[: p.n_z],
         name=f"{p.open_loop.name}: closed loop",
     )
+
+
+def _lft(
+    b: dict[str, np.ndarray],
+    Ak: np.ndarray,  # noqa: N803
+    Bk: np.ndarray,  # noqa: N803
+    Ck: np.ndarray,  # noqa: N803
+    Dk: np.ndarray,  # noqa: N803
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, B, C, D)``: the lower LFT of a plant's blocks ``b`` (:meth:`Plant.blocks`,
+    :func:`_blocks`) with the controller ``(Ak, Bk, Ck, Dk)``, ``u = K y``."""
+    n_u, n_y, n_z = b["B2"].shape[1], b["C2"].shape[0], b["C1"].shape[0]
+    M = np.eye(n_u) - Dk @ b["D22"]  # noqa: N806
+    Minv = np.linalg.inv(M)  # noqa: N806
+    # u = Minv (Ck xk + Dk (C2 x + D21 w))
+    Uu = Minv @ np.hstack([Dk @ b["C2"], Ck])  # noqa: N806 - u from [x; xk]
+    Uw = Minv @ Dk @ b["D21"]  # noqa: N806 - u from w
+    Y = np.hstack([b["C2"], np.zeros((n_y, Ak.shape[0]))]) + b["D22"] @ Uu  # noqa: N806
+    Yw = b["D21"] + b["D22"] @ Uw  # noqa: N806
+    nx = b["A"].shape[0]
+    A = np.block([[b["A"], np.zeros((nx, Ak.shape[0]))], [np.zeros((Ak.shape[0], nx)), Ak]])  # noqa: N806
+    A = A + np.vstack([b["B2"] @ Uu, Bk @ Y])  # noqa: N806
+    B = np.vstack([b["B1"] + b["B2"] @ Uw, Bk @ Yw])  # noqa: N806
+    C = np.hstack([b["C1"], np.zeros((n_z, Ak.shape[0]))]) + b["D12"] @ Uu  # noqa: N806
+    D = b["D11"] + b["D12"] @ Uw  # noqa: N806
+    return A, B, C, D
 
 
 def _controller(p: Plant, a, b, c, d, kind: str) -> StateSpace:
@@ -280,18 +332,22 @@ def _peak(cl: StateSpace) -> float:
     """The closed loop's H-infinity norm by Slycot's AB13DD (``control.linfnorm``, a
     Hamiltonian bisection: seconds where the frequency sweep of :func:`hinf_norm`,
     its check in the tests, takes tens on the uav)."""
-    import control
-
     try:
-        return float(control.linfnorm(control.ss(cl.A, cl.B, cl.C, cl.D))[0])
+        return _linf(cl.A, cl.B, cl.C, cl.D)
     except ImportError:  # Slycot missing: the sweep
         return hinf_norm(cl)[0]
 
 
 def _split(p: Plant, sys) -> dict[str, np.ndarray]:
     """The blocks of a python-control state space with ``p``'s channel sizes."""
-    nwv, nz = p.n_w + p.n_v, p.n_z
+    return _blocks(sys, p.n_u, p.n_y)
+
+
+def _blocks(sys, n_u: int, n_y: int) -> dict[str, np.ndarray]:
+    """The blocks of a state space whose last ``n_u`` inputs are the controls and
+    last ``n_y`` outputs the measurements."""
     A, B, C, D = (np.atleast_2d(np.asarray(getattr(sys, k), dtype=float)) for k in "ABCD")  # noqa: N806
+    nwv, nz = B.shape[1] - n_u, C.shape[0] - n_y
     return {
         "A": A,
         "B1": B[:, :nwv],
@@ -310,7 +366,8 @@ def lqg(p: Plant, *, order: int | None = None) -> Design:
     (of the plant, or of its balanced truncation to ``order`` states)."""
     import control
 
-    b = p.blocks() if order is None else _split(p, _reduced(p, order))
+    red = None if order is None else _reduced(p, order)
+    b = p.blocks() if red is None else _split(p, red)
     Bw, Bv = b["B1"][:, : p.n_w], b["B1"][:, p.n_w :]  # noqa: N806
     if np.any(Bv) or np.any(b["D22"]):
         raise InputError("lqg: the measurement noise must not enter the states, nor u the outputs")
@@ -327,7 +384,7 @@ def lqg(p: Plant, *, order: int | None = None) -> Design:
     L, _, _ = control.lqe(b["A"], np.eye(b["A"].shape[0]), b["C2"], W, V)  # noqa: N806
     A, B2, C2 = b["A"], b["B2"], b["C2"]  # noqa: N806
     k = _controller(p, A - B2 @ K - L @ C2, L, -K, np.zeros((p.n_u, p.n_y)), "lqg")
-    return _design(p, k, "lqg", order=order)
+    return _design(p, k, "lqg", order=order, synthesis_plant=_named(p, red))
 
 
 def _reduced(p: Plant, order: int | None):
@@ -347,79 +404,185 @@ def _reduced(p: Plant, order: int | None):
         raise ModelError(f"order {order}: the balanced truncation failed ({exc})") from None
 
 
-#: The H-infinity controller is synthesised at the first of these multiples of the
-#: optimal gamma whose Riccati solutions are well conditioned: at the optimum itself
-#: the central controller is ill-conditioned (on the uav its margins changed with
-#: the BLAS thread count, a disk margin of 1.36 or 1.01; at 1.1 times it the
-#: calibrated uav's X-Riccati solution had a reciprocal condition of 2e-20)
+def _named(p: Plant, red) -> StateSpace | None:
+    """The truncation ``red`` (python-control) as a gustwing state space with the
+    plant's inputs and outputs (None: no truncation)."""
+    if red is None:
+        return None
+    a, b, c, d = (np.atleast_2d(np.asarray(getattr(red, k), dtype=float)) for k in "ABCD")
+    n = a.shape[0]
+    return StateSpace(
+        a.reshape(n, n),
+        b.reshape(n, len(p.P.inputs)),
+        c.reshape(len(p.P.outputs), n),
+        d,
+        tuple(f"truncation{i + 1}" for i in range(n)),
+        p.P.inputs,
+        p.P.outputs,
+        name=f"{p.open_loop.name}: balanced truncation to {n} states",
+    )
+
+
+#: The H-infinity controller is the central one at the first of these multiples of
+#: the optimal gamma whose closed loop achieves it: at the optimum itself the central
+#: controller is ill-conditioned (on the uav its margins changed with the BLAS
+#: thread count, a disk margin of 1.36 or 1.01), and SB10FD may fail just above it
+#: (on the calibrated uav at 1.1 times SB10AD's gamma)
 GAMMA_FACTORS = (1.1, 1.25, 1.5, 2.0, 3.0)
-#: The smallest reciprocal condition of SB10FD's Riccati solutions accepted
-RCOND_MIN = 1e-12
+#: Where none of them achieves SB10AD's optimum times it, the search for a gamma
+#: that is achieved goes on doubling the factor up to this one: as gamma grows the
+#: central controller tends to the H2-optimal one, whose closed loop's norm is
+#: finite, so a large enough gamma is achieved unless the synthesis itself fails
+GAMMA_CEILING = 1e6
+#: The relative resolution of the bisection for the smallest achieved gamma (the
+#: design sits 10 % above it, so 1 % puts it within 1 % of 1.1 times the optimum)
+GAMMA_RTOL = 1e-2
+#: A central controller achieves gamma when its closed loop's norm (AB13DD, to a
+#: relative 1e-10) is at most ``gamma (1 + HINF_RTOL)``: that tolerance and the
+#: rounding of the closed loop's matrices (1e-12 relative on the uav's), with room.
+#: In exact arithmetic the central controller at a feasible gamma stays strictly
+#: below it, at 1.1 times the optimum by 0.3 % to 8 % (the feather, the uav, 40
+#: random plants), so the tolerance decides nothing but rounding
+HINF_RTOL = 1e-6
 
 
-def _hinfsyn(sys, n_y: int, n_u: int):
-    """``(controller, gamma)``: Slycot's SB10AD finds the optimal gamma (bisection and
-    scan, as ``control.hinfsyn`` calls it), SB10FD the central controller at the
-    first of :data:`GAMMA_FACTORS` times it whose Riccati equations are solved with
-    every reciprocal condition above :data:`RCOND_MIN` (failing that, the best
-    conditioned of them)."""
-    import control
-    from slycot import sb10ad, sb10fd
+@dataclass(frozen=True)
+class _Central:
+    """A central controller that achieves its gamma on the synthesis plant."""
+
+    gamma: float
+    k: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    norm: float
+
+
+def _hinfsyn(sys, n_y: int, n_u: int) -> tuple[_Central, float]:
+    """``(controller, gamma_opt)``: SB10FD's central controller at the first of
+    :data:`GAMMA_FACTORS` times the optimal gamma whose closed loop on ``sys`` is
+    stable with a norm of at most that gamma (:data:`HINF_RTOL`), failing that the
+    optimum's own; and the optimum.
+
+    The optimum is SB10AD's (bisection and scan, as ``control.hinfsyn`` calls it)
+    when the controller at 1.1 times it achieves its gamma. SB10AD judges a gamma
+    by the stability of its closed loop, not its norm: on an ill-conditioned plant
+    (the uav, Riccati solutions of reciprocal condition 1e-17) it returns a gamma
+    that no controller it gives achieves. Then the optimum is the smallest gamma
+    whose central controller achieves it: the factors doubled up to
+    :data:`GAMMA_CEILING` until one is, and a bisection between it and the one below
+    to :data:`GAMMA_RTOL`. ``ValueError`` when no gamma up to the ceiling is
+    achieved."""
+    from slycot import sb10ad
 
     a, b, c, d = (np.asarray(getattr(sys, k), dtype=float) for k in "ABCD")
     dims = (a.shape[0], b.shape[1], c.shape[0], n_u, n_y)
-    g_opt = float(sb10ad(*dims, 1e100, a, b, c, d)[0])
-    why, best = "no gamma tried", None
+    blocks = _blocks(sys, n_u, n_y)
+    g_sb = float(sb10ad(*dims, 1e100, a, b, c, d)[0])
+    if not (np.isfinite(g_sb) and g_sb > 0):
+        raise ValueError(f"SB10AD found no optimal gamma (it returned {g_sb!r})")
+
+    def central(g: float) -> _Central | str:
+        return _central(a, b, c, d, dims, blocks, g)
+
+    factors = list(GAMMA_FACTORS)
+    while factors[-1] * 2 <= GAMMA_CEILING:
+        factors.append(factors[-1] * 2)
+    lo, why, best = g_sb, "no gamma tried", None
+    for i, f in enumerate(factors):
+        got = central(f * g_sb)
+        if isinstance(got, _Central):
+            if i == 0:  # SB10AD's optimum holds: the design at 1.1 times it
+                return got, g_sb
+            best = got
+            break
+        lo, why = f * g_sb, got
+    if best is None:
+        raise ValueError(
+            f"no central controller achieves its gamma, from {factors[0]:g} to "
+            f"{factors[-1]:.3g} times SB10AD's optimum {g_sb:.4g} ({why})"
+        )
+    # SB10AD's optimum does not hold: the smallest achieved gamma by a (geometric)
+    # bisection between the last factor that failed (lo) and the first achieved
+    while best.gamma > lo * (1 + GAMMA_RTOL):
+        mid = float(np.sqrt(lo * best.gamma))
+        got = central(mid)
+        if isinstance(got, _Central):
+            best = got
+        else:
+            lo = mid
+    g_opt = best.gamma
     for f in GAMMA_FACTORS:
-        try:
-            ak, bk, ck, dk, rcond = sb10fd(*dims, f * g_opt, a, b, c, d)
-        except (ValueError, ArithmeticError) as exc:
-            why = " ".join(str(exc).split())
-            continue
-        if np.min(rcond) > RCOND_MIN:
-            return control.ss(ak, bk, ck, dk), f * g_opt
-        if best is None or np.min(rcond) > best[0]:
-            best = (float(np.min(rcond)), control.ss(ak, bk, ck, dk), f * g_opt)
-    if best is not None:
-        # none well conditioned (a plant with nearly uncontrollable modes: the uav
-        # weighed on its loads alone): the best conditioned one; the full closed
-        # loop's stability is checked after
-        return best[1], best[2]
-    raise ValueError(f"no central controller up to 3 gamma_opt ({why})")
+        got = central(f * g_opt)
+        if isinstance(got, _Central):
+            return got, g_opt
+    return best, g_opt  # achieved too, at the optimum found
 
 
-def _synthesis(p: Plant, which: str, order: int | None) -> tuple[StateSpace, float | None]:
+def _central(a, b, c, d, dims, blocks, g: float) -> _Central | str:
+    """SB10FD's central controller at ``g`` if its closed loop on the plant
+    ``(a, b, c, d)`` is stable with a norm of at most ``g`` (:data:`HINF_RTOL`), else
+    why not (one phrase)."""
+    from slycot import sb10fd
+
+    try:
+        ak, bk, ck, dk, _ = sb10fd(*dims, g, a, b, c, d)
+        A, B, C, D = _lft(blocks, ak, bk, ck, dk)  # noqa: N806
+        if A.size and np.max(np.linalg.eigvals(A).real) >= 0:
+            return f"at gamma {g:.4g} the closed loop is unstable"
+        norm = _linf(A, B, C, D)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        return f"at gamma {g:.4g}: " + " ".join(str(exc).split())
+    if not norm <= g * (1 + HINF_RTOL):
+        return f"at gamma {g:.4g} the closed loop's norm is {norm:.4g}"
+    return _Central(float(g), (ak, bk, ck, dk), norm)
+
+
+def _linf(A, B, C, D) -> float:  # noqa: N803
+    """The H-infinity norm of a stable ``(A, B, C, D)`` by Slycot's AB13DD."""
+    import control
+
+    return float(control.linfnorm(control.ss(A, B, C, D))[0])
+
+
+def _synthesis(p: Plant, which: str, order: int | None) -> tuple[StateSpace, dict]:
+    """The controller of ``which`` (``"h2"``, ``"hinf"``) and what :class:`Design`
+    carries of its synthesis (``synthesis_plant``; for H-infinity ``gamma``,
+    ``gamma_opt``, ``hinf_synthesis``)."""
     import control
 
     sys = _reduced(p, order)
+    extra: dict = {"synthesis_plant": _named(p, None if order is None else sys)}
     try:
-        fn = control.h2syn if which == "h2" else _hinfsyn
-        out = fn(sys, p.n_y, p.n_u)
+        if which == "h2":
+            k = control.h2syn(sys, p.n_y, p.n_u)
+            ak, bk, ck, dk = k.A, k.B, k.C, k.D
+        else:
+            got, g_opt = _hinfsyn(sys, p.n_y, p.n_u)
+            ak, bk, ck, dk = got.k
+            extra |= {"gamma": got.gamma, "gamma_opt": g_opt, "hinf_synthesis": got.norm}
     except ImportError as exc:  # Slycot missing
         raise ModelError(f"{which}: needs Slycot (pip install slycot): {exc}") from None
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         why = " ".join(str(exc).split())
         hint = "" if order is not None else "; a stiff plant: try a balanced truncation (order=N)"
         raise ModelError(f"{which}: the synthesis failed on this plant ({why}){hint}") from None
-    k = out if which == "h2" else out[0]
-    gamma = None if which == "h2" else float(out[1])
-    return _controller(p, k.A, k.B, k.C, k.D, which), gamma
+    return _controller(p, ak, bk, ck, dk, which), extra
 
 
 def h2(p: Plant, *, order: int | None = None) -> Design:
     """The H2-optimal controller (``control.h2syn``), of the plant or of its balanced
     truncation to ``order`` states (the stiff models: see the module)."""
-    k, _ = _synthesis(p, "h2", order)
-    return _design(p, k, "h2", order=order)
+    k, extra = _synthesis(p, "h2", order)
+    return _design(p, k, "h2", order=order, **extra)
 
 
 def hinf(p: Plant, *, order: int | None = None) -> Design:
-    """The H-infinity suboptimal controller (Slycot's SB10FD) at the first of 1.1,
-    1.25, 1.5, 2 or 3 times the optimal gamma (SB10AD, as ``control.hinfsyn`` finds
-    it) whose Riccati solutions are well conditioned, and that bound
-    (of the plant it was synthesised on: the truncation's when ``order`` is given)."""
-    k, gamma = _synthesis(p, "hinf", order)
-    return _design(p, k, "hinf", gamma=gamma, order=order)
+    """The H-infinity suboptimal controller (Slycot's SB10FD) at 1.1 times the optimal
+    gamma (or 1.25, 1.5, 2, 3: the first whose closed loop achieves it; see
+    :func:`_hinfsyn`), of the plant or of its balanced truncation to ``order``
+    states, and that ``gamma``, which its closed loop there achieves
+    (``hinf_synthesis``; the full plant's closed loop's norm is ``hinf_norm``).
+    A :class:`~gustwing.errors.ModelError` when no gamma is achieved."""
+    k, extra = _synthesis(p, "hinf", order)
+    return _design(p, k, "hinf", order=order, **extra)
 
 
 def local(
