@@ -121,12 +121,11 @@ def _watched(model) -> list[str]:
 def test_the_gliding_uav_meets_cvodes_to_its_stated_accuracy(stall) -> None:
     model = builtin("uav", stall=stall, **SMALL).build()
     ref = _flight(model, 2, 4.0, method="cvodes", rtol=1e-10, atol=1e-12)
-    st = EtdStats()
     r = _flight(model, 2, 4.0, method="etd")
     errs = _errors(r, ref, _watched(model))
     # the docs' statement: 1e-3 of each output's peak at the default tolerance
     assert max(errs.values()) <= 1e-3, errs
-    assert r.method == "etd", st
+    assert r.method == "etd"
 
 
 def test_auto_takes_etd_for_the_flying_uav_and_cvodes_where_a_tolerance_is_asked() -> None:
@@ -151,3 +150,24 @@ def test_where_it_cannot_hold_its_tolerance_it_hands_over_to_cvodes() -> None:
     # the handed-over part at CVODES's fallback tolerance (rtol 1e-5: 9.3e-5 of the
     # peak measured against its default 1e-8), never the refused steps
     assert np.abs(x[:, order] - ref.x).max() <= 3e-4 * np.abs(ref.x).max()
+
+
+@pytest.mark.parametrize("t0", [1.0, 1.005])
+def test_a_large_upset_mid_run_refreshes_then_hands_over_from_the_grid(t0) -> None:
+    # at rest until a 300 N step (at a grid time, or inside a step): the hardening
+    # spring leaves the linearisation at rest far behind; at a tolerance no 1/8 step
+    # meets, the run refreshes and then hands the rest, from the grid time at or
+    # before the miss, to CVODES (at a hundredth of the tolerance)
+    m = load_model(EXAMPLES_DIR / "duffing.toml")
+    cm = m.compiled()
+    t = np.linspace(0.0, 3.0, 301)
+    sig = {"F": Step(300.0, t0=t0)}
+    st = EtdStats()
+    x, _, _, how = simulate_etd(
+        cm, _input_signals(sig, m.inputs, "d"), m.inputs, t, np.zeros(2), 1e-7, 1e-12, "d", st
+    )
+    assert how == "etd+cvodes" and st.refreshes >= 1
+    assert 1.0 <= st.fallback_at < 1.2 and st.fallback_at in t
+    ref = simulate(m, sig, t_end=3.0, dt=0.01, method="cvodes", rtol=1e-11, atol=1e-13)
+    # the steps before it at 1e-7, CVODES's after it at 1e-9: 3.4e-6 and 5.2e-6 measured
+    assert np.abs(x - ref.x).max() <= 5e-5 * np.abs(ref.x).max()

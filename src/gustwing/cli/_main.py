@@ -700,7 +700,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-flight",
         action="store_true",
         help="leave out the UAV's flights through gusts (the paper's figures only: 25 s "
-        "instead of about 3 min)",
+        "instead of several minutes)",
     )
     s.add_argument(
         "--flights",

@@ -170,6 +170,8 @@ def flight_figure(study) -> Figure:
         (line,) = ax.step(n, p, where="post", lw=1.2, label=label)
         ax.fill_between(n, lo, hi, step="post", color=line.get_color(), alpha=0.2, lw=0)
     ax.set_yscale("log")
+    # below a third of one flight's share the curve says nothing: no flight got there
+    ax.set_ylim(0.3 / max(study.flights, 1), 1.5)
     ax.set_title(f"peaks of {study.flights} turbulent flights", fontsize=9)
     ax.set_xlabel("load factor n")
     ax.set_ylabel("P(peak nz > n)")

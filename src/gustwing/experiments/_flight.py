@@ -150,7 +150,11 @@ class FlightStudy:
                 "an effect told from none."
                 if abs(d) > z * se
                 else "the interval holds zero: no effect this Monte Carlo can tell from none."
-            ),
+            )
+            + " Both configurations fly by the same integrator, whose error on a flight's "
+            "peak is at most 1e-3 of it (3.6e-4 measured on nz, `make bench`): a difference "
+            f"of method could move the mean by {2e-3 * self.exceedance['active']['mean_peak']:.4f}"
+            " at most.",
         ]
         lines += [
             "",
@@ -286,7 +290,7 @@ def _monte_carlo(ps, folder: Path, flights: int, workers: int) -> dict[str, dict
 
 
 def flight_study(
-    ps, folder: str | Path, *, flights: int = 8, workers: int = 2, step=None
+    ps, folder: str | Path, *, flights: int = 200, workers: int = 2, step=None
 ) -> FlightStudy:
     """Fly the uav through the gusts and turbulence of the module; see its docstring.
 

@@ -97,8 +97,8 @@ def simulate_batch(
     t_end: float,
     dt: float,
     method: str = "auto",
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
+    rtol: float | None = None,
+    atol: float | None = None,
     workers: int | None = None,
 ) -> list[SimulationResult]:
     """Simulate the cases of one model, in parallel where the machine allows.

@@ -137,7 +137,8 @@ def simulate_cvodes(
     names : tuple of str
         The inputs' names (for messages).
     t : numpy.ndarray
-        The output grid (s), from 0, increasing.
+        The output grid (s), increasing (from 0, or from where an etd run
+        handed over).
     x0 : numpy.ndarray
         Initial states (SI units).
     rtol, atol : float

@@ -98,15 +98,14 @@ class _Linear:
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
-    by_step: dict = field(default_factory=dict)
+    # the grid step's, and a few split pieces' (each off-grid jump time its own length)
+    by_step: Kept = field(default_factory=lambda: Kept(4))
 
     def phis(self, h: float) -> list[_Step]:
-        key = round(h, 15)
-        got = self.by_step.get(key)
-        if got is None:
-            got = [_Step.of(lv, self.B, self.C) for lv in phi_levels(self.A, h, LEVELS)]
-            self.by_step[key] = got
-        return got
+        return self.by_step.get(
+            round(h, 15),
+            lambda: [_Step.of(lv, self.B, self.C) for lv in phi_levels(self.A, h, LEVELS)],
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,13 +131,11 @@ class _Step:
         return cls(lv.h, np.vstack([lv.P1, M]), lv.P2, CE, CE @ (lv.P2 @ B))
 
 
-def _linear(cm: Any, t0: float, x: np.ndarray, u: np.ndarray, held: np.ndarray) -> _Linear:
-    """The linearisation of ``cm`` at ``(x, u)``, kept by structure, parameters, state
-    and the values of the held (piecewise-constant) inputs: a continuous input's
-    value there (a turbulence record's first sample) makes no new one, so the
-    flights of a Monte Carlo share one (any ``A`` gives the same consistent scheme;
-    one close to the trajectory, fewer substeps)."""
-    key = (cm.functions.key, cm.r.tobytes(), x.tobytes(), u[held].tobytes(), float(t0))
+def _linear(cm: Any, t0: float, x: np.ndarray, u: np.ndarray) -> _Linear:
+    """The linearisation of ``cm`` at ``(x, u)``, kept by structure, parameters and
+    point (any ``A`` gives a consistent scheme; one close to the trajectory, fewer
+    substeps)."""
+    key = (cm.functions.key, cm.r.tobytes(), x.tobytes(), u.tobytes(), float(t0))
 
     def build() -> _Linear:
         jac = (cm.jac_x(t0, x, u), cm.jac_u(t0, x, u), cm.out_jac_x(t0, x, u))
@@ -150,14 +147,13 @@ def _linear(cm: Any, t0: float, x: np.ndarray, u: np.ndarray, held: np.ndarray) 
 def _segments(sigs: list[Signal], names: tuple[str, ...], t: np.ndarray):
     """The steps of the run: ``(a, b, u_a, u_b, k)`` with ``k`` the grid index reached
     at ``b`` (or -1 inside a grid step split at a jump)."""
-    from ._simulate import _sample_all, _snap
+    from ._simulate import _piece_inputs, _sample_all, _snap
 
     u_grid = _sample_all(sigs, names, t)
     pc = np.array([s.piecewise_constant for s in sigs], dtype=bool)
     # a continuous input's value at the step's end; a piecewise-constant one holds
     # the step's own value (its middle's) to the end
     u_end = u_grid.copy()
-    u_end[:-1, pc] = u_grid[:-1, pc]
     u_end[:-1, ~pc] = u_grid[1:, ~pc]
     jumps = _snap([b for s in sigs if s.piecewise_constant for b in s.breakpoints], t)
     jumps = jumps[(jumps > t[0]) & (jumps < t[-1])]
@@ -173,21 +169,9 @@ def _segments(sigs: list[Signal], names: tuple[str, ...], t: np.ndarray):
         pts = [a, *split[k].tolist(), b]
         for i in range(len(pts) - 1):
             lo, hi = pts[i], pts[i + 1]
-            ua, ub = (_inputs_at(sigs, names, 0.5 * (lo + hi), end) for end in (lo, hi))
+            ua, ub = _piece_inputs(sigs, names, lo, hi)
             segs.append((lo, hi, ua, ub, k + 1 if i == len(pts) - 2 else -1))
     return u_grid, segs
-
-
-def _inputs_at(sigs: list[Signal], names: tuple[str, ...], mid: float, end: float) -> np.ndarray:
-    """Every input at one end of a piece: a held one at the piece's middle."""
-    from ._simulate import _values
-
-    return np.array(
-        [
-            _values(s, np.array([mid if s.piecewise_constant else end]), n)[0]
-            for s, n in zip(sigs, names, strict=True)
-        ]
-    )
 
 
 class _Stepper:
@@ -198,16 +182,18 @@ class _Stepper:
         self.scale: np.ndarray | None = None
 
     def linearise(self, t: float, x: np.ndarray, u: np.ndarray) -> None:
-        """Take the linear part at ``(x, u)``; the outputs' scales start at (or keep)
-        their magnitudes there."""
-        self.lin = _linear(self.cm, t, x, u, self.held)
+        """Take the linear part at ``x`` and the held inputs' values in ``u``, the
+        continuous ones at zero (a gust's: the trim), so that every flight of a Monte
+        Carlo has the same, whatever its record's first sample or which flight a
+        process ran first; the outputs' scales start at (or keep) their magnitudes."""
+        self.lin = _linear(self.cm, t, x, np.where(self.held, u, 0.0))
         self.x_r, self.y_r = x.copy(), self.cm.output(t, x, u)
         y = np.abs(self.y_r)
         self.scale = y if self.scale is None else np.maximum(self.scale, y)
 
     def advance(self, x, a: float, b: float, ua, ub, level: int):
-        """``(x_b, est)``: the state at ``b`` and the largest error estimate of each
-        output over the substeps (``None`` where the state is no longer finite)."""
+        """``(x_b, est)``: the state at ``b`` and each output's largest error estimate
+        over the substeps (``None`` where the state is no longer finite)."""
         f = self.cm.rhs
         st = self.lin.phis(b - a)[level]
         n_sub, n = 2**level, x.size
@@ -227,6 +213,9 @@ class _Stepper:
             est = np.abs(st.CE @ corr - st.CEP2B @ du)
             if not np.all(np.isfinite(x)):
                 return x, None
+            # each substep's local error against the tolerance (an estimate of the
+            # first-order pair's, several times the scheme's own: measured against
+            # CVODES, see the module)
             worst = est if worst is None else np.maximum(worst, est)
         return x, worst
 
@@ -234,6 +223,8 @@ class _Stepper:
         """The error test's ratio (<= 1: accepted) of an estimate."""
         if est is None:
             return np.inf
+        if est.size == 0:  # no outputs: nothing to hold to a tolerance
+            return 0.0
         r = float(np.max(est / (self.atol + self.rtol * self.scale)))
         return r if np.isfinite(r) else np.inf
 
@@ -302,25 +293,54 @@ def _run(stepper: _Stepper, inputs, segs, t, u_grid, x, model: str, st: EtdStats
     """Step through ``segs``, filling ``x`` at the grid; returns the method's label.
 
     A first pass takes every step whole and keeps its estimates: the outputs'
-    magnitudes over the whole run are then the error's scale (an output that
-    starts at zero, the pitch rate from a trim, has no scale of its own before it
-    moves). Where a step of that pass misses the tolerance, the run goes on from
-    its start under the error control (:func:`_controlled`)."""
+    magnitudes over that run are the error's scale (an output that starts at zero,
+    the pitch rate from a trim, has no scale of its own before it moves). If every
+    step meets the tolerance against them, the run is accepted: each step judged
+    against the magnitudes of the trajectory it belongs to. Otherwise the run goes
+    on from the first step that missed under the error control (:func:`_controlled`),
+    and if the trajectory it then finds is smaller than the scale it was judged by
+    (by more than :data:`RESCALE`), the controlled pass runs again at that
+    trajectory's own scale."""
     stepper.linearise(float(t[0]), x[0], u_grid[0])
     first = _pilot(stepper, segs, x, st)
     if first is None:
         return "etd"
-    i, xs = first
-    return _controlled(stepper, segs[i:], xs, inputs, t, x, model, st)
+    start = x[_grid_index(t, segs[first][0])]
+    for _ in range(2):
+        scale = stepper.scale.copy()
+        how = _controlled(stepper, segs[first:], start, inputs, t, x, model, st)
+        if how != "etd":
+            return how
+        found = _scale(stepper, x)
+        if np.all(scale <= RESCALE * np.maximum(found, stepper.atol / stepper.rtol)):
+            return how
+        stepper.scale = found  # judged by a drifted first pass's magnitudes: again
+    return how
 
 
-def _pilot(stepper: _Stepper, segs, x, st: EtdStats):
-    """Every step at the coarsest level; ``None`` if each met the tolerance, else the
-    index of the first that did not and the state at its start."""
+#: How much larger than the accepted trajectory's own magnitudes the scale of its
+#: error test may have been (the first pass's, where it drifted) before it is redone.
+RESCALE = 1.5
+
+
+def _grid_index(t: np.ndarray, a: float) -> int:
+    """The grid time at or before ``a``."""
+    return int(np.searchsorted(t, a, side="right")) - 1
+
+
+def _scale(stepper: _Stepper, x: np.ndarray) -> np.ndarray:
+    """The outputs' magnitudes (their linear estimate) over the states ``x``."""
+    y = stepper.y_r + (x - stepper.x_r) @ stepper.lin.C.T
+    return np.maximum(np.abs(stepper.y_r), np.abs(y).max(axis=0))
+
+
+def _pilot(stepper: _Stepper, segs, x, st: EtdStats) -> int | None:
+    """Every step at the coarsest level: ``None`` if each met the tolerance, else the
+    index of the first segment that did not (it starts at a grid time or inside a
+    split grid step, whose start ``x`` holds)."""
     xs = x[0].copy()
-    starts, ests = [], []
+    ests = []
     for a, b, ua, ub, k in segs:
-        starts.append(xs)
         xs, est = stepper.advance(xs, a, b, ua, ub, 0)
         if est is None:
             break
@@ -330,14 +350,20 @@ def _pilot(stepper: _Stepper, segs, x, st: EtdStats):
             x[k] = xs
     bad = [i for i, e in enumerate(ests) if stepper.ratio(e) > 1.0]
     first = bad[0] if bad else len(ests) if len(ests) < len(segs) else None
-    st.substeps += len(ests) if first is None else first
-    st.levels[0] += len(ests) if first is None else first
-    return None if first is None else (first, starts[first])
+    done = len(ests) if first is None else first
+    st.substeps += done
+    st.levels[0] += done
+    if first is not None:  # start the controlled pass at a grid time
+        while first > 0 and segs[first - 1][4] < 0:
+            first -= 1
+    return first
 
 
 def _controlled(stepper: _Stepper, segs, xs, inputs, t, x, model: str, st: EtdStats) -> str:
-    """The error-controlled steps: halve, refresh, or hand over to CVODES."""
+    """The error-controlled steps from ``xs``: halve, refresh, or hand over to CVODES."""
     level, calm = 0, 0
+    refreshed_at = None
+    xs = xs.copy()
     for a, b, ua, ub, k in segs:
         while True:
             xn, est = stepper.advance(xs, a, b, ua, ub, level)
@@ -348,12 +374,13 @@ def _controlled(stepper: _Stepper, segs, xs, inputs, t, x, model: str, st: EtdSt
             if level < LEVELS:
                 level += 1
                 continue
-            if st.refreshes < MAX_REFRESHES:
+            # a refresh where the last one was taken would give the same linear part
+            if st.refreshes < MAX_REFRESHES and refreshed_at != a:
                 st.refreshes += 1
                 stepper.linearise(a, xs, ua)
-                level = 0
+                refreshed_at, level = a, 0
                 continue
-            return _fallback(stepper.cm, inputs, t, x, a, xs, model, st)
+            return _fallback(stepper, inputs, t, x, a, model, st)
         st.substeps += 2**level
         st.levels[level] += 1
         xs = xn
@@ -366,16 +393,16 @@ def _controlled(stepper: _Stepper, segs, xs, inputs, t, x, model: str, st: EtdSt
     return "etd"
 
 
-def _fallback(cm, inputs, t, x, a: float, xs, model: str, st: EtdStats) -> str:
-    """The rest of the run from ``a`` by CVODES: where ETD2RK could not hold its tolerance."""
+def _fallback(stepper: _Stepper, inputs, t, x, a: float, model: str, st: EtdStats) -> str:
+    """The rest of the run by CVODES, from the grid time at or before ``a`` (a jump
+    inside the step is CVODES's to restart at): where ETD2RK could not hold its
+    tolerance. CVODES runs at :data:`FALLBACK_RTOL`, or tighter where the run asked
+    for a tighter tolerance (a hundredth of it, down to 1e-10)."""
     from ._compiled import simulate_cvodes
 
-    st.fallback_at = a
-    k = int(np.searchsorted(t, a, side="right")) - 1
-    if t[k] != a:  # inside a step split at a jump: CVODES would restart off the grid
-        raise ModelError(
-            f"{model}: method etd could not hold its tolerance at t = {a:.6g} s, inside a "
-            "step split at an input's jump; use method cvodes"
-        )
-    x[k:] = simulate_cvodes(cm, *inputs, t[k:], xs, FALLBACK_RTOL, FALLBACK_ATOL, model)[0]
+    k = _grid_index(t, a)
+    st.fallback_at = float(t[k])
+    rtol = max(min(FALLBACK_RTOL, 1e-2 * stepper.rtol), 1e-10)
+    atol = rtol * FALLBACK_ATOL / FALLBACK_RTOL
+    x[k:] = simulate_cvodes(stepper.cm, *inputs, t[k:], x[k].copy(), rtol, atol, model)[0]
     return "etd+cvodes"

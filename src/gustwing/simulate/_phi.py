@@ -15,8 +15,9 @@ of ``0.5^14/14! < 1e-15``), and every halving of the step on the way up is a
 level an error-controlled integrator can use. For the 355-state uav at 0.01 s
 (``||hA||_1`` about 2000: 12 doublings) this costs about 40 dense products of
 355 x 355, 0.1-0.2 s on one core, against 1-2 s for SciPy's ``expm`` of the
-3n x 3n augmented matrix that gives the same three blocks (agreement 1e-12,
-``tests/simulate/test_etd.py``).
+3n x 3n augmented matrix that gives the same three blocks (5e-13 of the largest
+entry on the uav, measured; ``tests/simulate/test_etd.py`` holds a stiff random
+matrix to 1e-9).
 """
 
 from __future__ import annotations

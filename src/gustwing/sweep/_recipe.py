@@ -40,7 +40,7 @@ class Recipe:
     schedule, gating : str
         The flapping uav's flap-glide schedule (empty: the full beat from t = 0) and
         the GMS's gating (see :func:`gustwing.flight.drive_start`).
-    rtol, atol : float
+    rtol, atol : float or None
         The solver's tolerances (those of :func:`gustwing.simulate.simulate` by default).
     controller : str
         A designed controller closed around the model in every case, as JSON (the
@@ -81,8 +81,10 @@ class Recipe:
             "rms": self.rms,
             "exceed": {o: list(v) for o, v in self.exceed},
             "history": self.history,
-            **({"rtol": self.rtol} if self.rtol is not None else {}),
-            **({"atol": self.atol} if self.atol is not None else {}),
+            # always, null for the method's default: a uav folder from before etd was
+            # the default (CVODES at 1e-8, no key) is not resumed with etd's cases
+            "rtol": self.rtol,
+            "atol": self.atol,
             # only when set: the fingerprints of earlier sweeps stay what they were
             **({"schedule": self.schedule} if self.schedule else {}),
             **({"gating": self.gating} if self.gating != "gated" else {}),

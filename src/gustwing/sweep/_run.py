@@ -454,8 +454,11 @@ def _compute(spec, out, todo: list[Case], scheduler, n_workers, bar: _Progress) 
             if client.status != "running":
                 raise _ClusterLost("scheduler")
             # "lost": its result went with a dead worker and it runs again, so it
-            # stays in flight (wait counts it as done)
+            # stays in flight (wait counts it as done, at once: hence the pause)
+            returned = len(done)
             done = [f for f in done if f.status != "lost"]
+            if returned and not done:
+                time.sleep(_POLL)
             for fut in done:
                 in_flight.discard(fut)
                 batch = by_key.pop(fut.key)
