@@ -44,6 +44,9 @@ import numpy as np
 
 from ..bondgraph import BondGraph
 from ..errors import InputError
+from ..models import ParameterSet, balanced_sum
+from ._airframe import SIDES
+from ._body import Q, U
 
 __all__ = [
     "FLAP_PARAMETERS",
@@ -55,6 +58,10 @@ __all__ = [
     "drive_start",
     "check_gating",
     "GATING",
+    "add_flapping",
+    "strip_flap_motion",
+    "add_wing_inertia",
+    "add_flap_outputs",
 ]
 
 #: The drive's parameters (the parameter table's ``[flapping]``).
@@ -314,3 +321,74 @@ def drive_start(
         inputs = {"flap.env_acc": 0.0, "gms.latch": 0.0 if gating == "always" else 1.0}
         words = f", the wings beating at {p['flap_f']:g} Hz from t = 0"
     return states, inputs, words + f" (GMS {gating})"
+
+
+def add_flapping(bg: BondGraph, ps: ParameterSet) -> FlapKinematics:
+    """The drive's states, and the wing's rigid inertia about its hinge."""
+    m, l = ps["m_wing"], ps["semi_span"]  # noqa: E741
+    for name, value, unit, text in (
+        ("S1_wing", m * l / 2, "kg m", "first mass moment of one wing about its hinge, m l/2"),
+        ("I_wing", m * l * l / 3, "kg m^2", "inertia of one wing about its hinge, m l^2/3"),
+    ):
+        bg.parameter(name, value, unit=unit, source="derived", description=text)
+    return add_flap_drive(bg)
+
+
+def strip_flap_motion(kin: FlapKinematics, r: float) -> dict[str, str]:
+    """The drive's share of a strip's motion at span fraction ``r = y/l``."""
+    y = f"{r!r}*semi_span"
+    return {
+        "pitch": f"{r!r}*{kin.twist}",
+        "pitch_rate": f"{r!r}*{kin.twist_dot}",
+        "pitch_accel": f"{r!r}*{kin.twist_ddot}",
+        # the mid-chord's acceleration, down: the flap's -y phi'' and the twist's c/4 theta''
+        "accel": f"(-{y}*{kin.phi_ddot} + chord/4*{r!r}*{kin.twist_ddot})",
+    }
+
+
+def add_wing_inertia(  # noqa: N803
+    bg: BondGraph, P: str, kin: FlapKinematics, strips, *, held: bool, theta: str
+) -> str:
+    """The prescribed wing's inertial force on the body; returns the drive's torque.
+
+    From Lagrange's equations with the flap prescribed: the body's heave sees
+    ``S_1 d/dt(cos(phi) phi')``; the drive needs ``I_w phi'' - S_1 cos(phi) dw/dt``
+    for the wing's rigid inertia, plus the strips' forces times their arms (the
+    efforts of their flap sources)."""
+    a_p = f"(cos({kin.phi})*{kin.phi_ddot} - sin({kin.phi})*({kin.phi_dot})**2)"
+    bg.add(
+        f"{P}.flap_inertia",
+        "MSe",
+        expr=f"S1_wing*{a_p}",
+        description="the flapping wing's inertial force on the body's heave (down)",
+    )
+    bg.connect(f"{P}.flap_inertia", "body.w")
+    if not held:
+        # the rotating frame's -q p_z of the flapping wing's momentum (p_z = -S_1
+        # cos(phi) phi', down) on the surge; its q u share is in the drive's torque
+        bg.add(
+            f"{P}.flap_frame",
+            "MSe",
+            expr=f"{Q}*S1_wing*cos({kin.phi})*{kin.phi_dot}",
+            description="rotating-frame force of the flapping wing's momentum on the surge",
+        )
+        bg.connect(f"{P}.flap_frame", "body.u")
+    arms = balanced_sum([f"{float(y)!r}*{P}.s{k}_flap.e" for k, y in enumerate(strips, 1)])
+    # the body's absolute heave acceleration at the hinge, dw/dt - q u (held: 0): the
+    # dw/dt the flap's inertial force acts on and the q u of the surge's flap_frame, so
+    # that the drive's power and the graph's energy balance (the q' and q^2 terms of a
+    # hinge on the CG's axis vanish); and the wing's own weight about the hinge, which
+    # the model applies at the CG: a moment the root carries, whose power averages to
+    # zero over a cycle
+    body = "" if held else f" - S1_wing*cos({kin.phi})*(body.Mw.e/m_heave - {Q}*{U})"
+    weight = f" + S1_wing*g*cos({theta})*cos({kin.phi})"
+    return f"(I_wing*{kin.phi_ddot}{body}{weight} - ({arms}))"
+
+
+def add_flap_outputs(bg: BondGraph, kin: FlapKinematics, roots: list[str]) -> None:
+    bg.output("phi", kin.phi)
+    bg.output("twist_tip", kin.twist)
+    bg.output("flap_envelope", "flap.A.q")
+    for side, root in zip(SIDES, roots, strict=True):
+        bg.output(f"tau_drive_{side}", root)
+    bg.output("P_drive", f"({roots[0]} + {roots[1]})*{kin.phi_dot}")

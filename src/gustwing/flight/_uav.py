@@ -37,7 +37,7 @@ import math
 
 import numpy as np
 
-from ..aero import StripLoads, StripMotion, add_strip_aero
+from ..aero import StripMotion, add_strip_aero
 from ..bondgraph import BondGraph
 from ..errors import ModelError
 from ..models import (
@@ -49,9 +49,24 @@ from ..models import (
     flap_factor,
 )
 from ..models._feather import FEATHER_OUTPUTS
-from ._body import Q, U, W, add_body, add_frame_coupling
-from ._flapping import FLAP_PARAMETERS, FlapKinematics, add_flap_drive
-from ._wings import add_wing_structure, wing_modes
+from ._airframe import (
+    SIDES,
+    WING_GUST,
+    add_body_loads,
+    add_loads,
+    add_outputs,
+    add_power_output,
+    add_tail,
+)
+from ._body import U, add_body
+from ._flapping import (
+    FLAP_PARAMETERS,
+    add_flap_outputs,
+    add_flapping,
+    add_wing_inertia,
+    strip_flap_motion,
+)
+from ._wings import add_frame_terms, add_wing_structure, wing_modes
 
 __all__ = ["uav", "uav_counts", "UAV_OUTPUTS", "UAV_PARAMETERS"]
 
@@ -126,10 +141,6 @@ FLAP_OUTPUTS = {
     "tau_drive_right": ("N m", "torque of the right flapping drive"),
     "P_drive": ("W", "mechanical power of both flapping drives, tau dphi/dt"),
 }
-
-SIDES = ("left", "right")
-#: The gust normal to the wing (the input ``wing.gust`` is vertical).
-WING_GUST = "cos(phi_glide)*wing.gust"
 
 
 def uav_counts(
@@ -284,17 +295,7 @@ def _strip_forces(
         cd="CD0_wing + k_induced*{CL}**2",
         suction="eta_suction",
     )
-    return (*_add_loads(bg, s, loads, relief), loads.lift)
-
-
-def _add_loads(bg: BondGraph, s: str, loads: StripLoads, relief: str = "") -> tuple[str, str]:
-    """MSe ``s_Z`` on the junction ``s`` (the force along its normal, down; ``relief``
-    added) and ``s_X`` on the surge, of a surface's ``loads``; returns their efforts."""
-    bg.add(f"{s}_Z", "MSe", expr=f"-{loads.fz}{relief}", description="normal force (down)")
-    bg.connect(f"{s}_Z", s)
-    bg.add(f"{s}_X", "MSe", expr=loads.fx, description="force along the body x axis")
-    bg.connect(f"{s}_X", "body.u")
-    return f"{s}_Z.e", f"{s}_X.e"
+    return (*add_loads(bg, s, loads, relief), loads.lift)
 
 
 def _strip_at(y: float, dy: float, n_strips: int) -> int:
@@ -509,7 +510,7 @@ def uav(
             source="derived",
             description="gust-to-force factor of one flap, 0.5 rho V a S_patch / n",
         )
-    kin = _add_flapping(bg, ps) if flapping else None
+    kin = add_flapping(bg, ps) if flapping else None
     if kin is not None and gms:
         bg.input("gms.latch")
     cos_phi = "cos(phi_glide)" if kin is None else f"cos({kin.phi})"
@@ -575,7 +576,7 @@ def uav(
                     f" + c_feather*{f}.gust"
                     f" + c_feather*{f}.gust*min(max({f}.theta, 0), theta_open)/theta_open"
                 )
-            motion = None if kin is None else _strip_flap_motion(kin, float(strips[k - 1] / l))
+            motion = None if kin is None else strip_flap_motion(kin, float(strips[k - 1] / l))
             # the gust normal to the (flapping) wing; the feathers take theirs as normal to
             # the patch, as they do in the glide
             z, x, lift = _strip_forces(
@@ -592,235 +593,26 @@ def uav(
             lifts.append(lift)
         feathers = [f for fs in by_strip.values() for f in fs]
         if dof == "full":
-            _frame_terms(bg, P, modes, feathers, k_patch, cos_phi, gms=gms, mount=kin is not None)
+            add_frame_terms(
+                bg, P, modes, feathers, k_patch, cos_phi, gms=gms, mount=kin is not None
+            )
         if feathers:  # the feathers' own gust force, carried up through the skeleton
             sum_f = balanced_sum([f"{f}.F_aero" for f in feathers])
             zs.append(f"-{cos_phi}*gms_ratio*{sum_f}")
         if kin is None:
             root = f"({P}.hinge.K*{P}.K_hinge.q + {P}.D_hinge.e)*semi_span"
         else:
-            root = _add_wing_inertia(bg, P, kin, strips, held=dof == "held", theta=theta)
+            root = add_wing_inertia(bg, P, kin, strips, held=dof == "held", theta=theta)
         bg.output(f"M_root_{side}", root)
         roots.append(root)
         bg.output(f"tip_{side}", balanced_sum([f"{P}.K_{n}.q" for n in modes.names]))
-    _add_tail(bg, pitch=pitch, zs=zs, xs=xs)
-    _add_body_loads(bg, pitch=pitch, zs=zs, xs=xs)
-    _outputs(bg, zs, xs, lifts, theta)
-    _power_output(bg, n_strips, pitch)
+    add_tail(bg, pitch=pitch, zs=zs, xs=xs)
+    add_body_loads(bg, pitch=pitch, zs=zs, xs=xs)
+    add_outputs(bg, zs, xs, lifts, theta)
+    add_power_output(bg, n_strips, pitch)
     if dof == "held":  # what holds the body: zero on average in a trimmed flight
         for j, what in (("u", "X"), ("w", "Z"), ("q", "M")):
             bg.output(f"{what}_hold", f"-body.V{j}.e")
     if kin is not None:
-        _flap_outputs(bg, kin, roots)
+        add_flap_outputs(bg, kin, roots)
     return bg
-
-
-def _frame_terms(  # noqa: N803
-    bg: BondGraph,
-    P: str,
-    modes,
-    feathers: list[str],
-    k_patch: int,
-    cos_phi: str,
-    *,
-    gms: bool,
-    mount: bool,
-) -> None:
-    """Rotating-frame couplings of one wing's masses off the origin (see
-    :mod:`gustwing.flight._body`): each bending mode's (momentum ``-L_n cos(phi)``
-    on its tip rate, ``L_n = -c_n M_n``) and every mass of the GMS on its own junction
-    (up along the normal: ``-m cos(phi)``; the latched GMS without a mount moves with
-    its strip, down: ``m cos(phi)``)."""
-    for name in modes.names:
-        share = f"{P}.{name}.c*{P}.{name}.M*{cos_phi}"
-        add_frame_coupling(bg, f"{P}.frame_{name}", f"{P}.eta_{name}", share)
-    if not gms:
-        if mount:
-            add_frame_coupling(bg, f"{P}.gms_frame", f"{P}.gms_latched", f"-m_gms*{cos_phi}")
-        else:
-            add_frame_coupling(bg, f"{P}.gms_frame", f"{P}.s{k_patch}", f"m_gms*{cos_phi}")
-        return
-    add_frame_coupling(bg, f"{P}.gms.frame", f"{P}.gms.skeleton", f"-m_skeleton*{cos_phi}")
-    for f in feathers:
-        add_frame_coupling(bg, f"{f}.frame_flap", f"{f}.F", f"-m_flap*{cos_phi}")
-        add_frame_coupling(bg, f"{f}.frame_stack", f"{f}.S", f"-m_stack*{cos_phi}")
-
-
-def _add_flapping(bg: BondGraph, ps: ParameterSet) -> FlapKinematics:
-    """The drive's states, and the wing's rigid inertia about its hinge."""
-    m, l = ps["m_wing"], ps["semi_span"]  # noqa: E741
-    for name, value, unit, text in (
-        ("S1_wing", m * l / 2, "kg m", "first mass moment of one wing about its hinge, m l/2"),
-        ("I_wing", m * l * l / 3, "kg m^2", "inertia of one wing about its hinge, m l^2/3"),
-    ):
-        bg.parameter(name, value, unit=unit, source="derived", description=text)
-    return add_flap_drive(bg)
-
-
-def _strip_flap_motion(kin: FlapKinematics, r: float) -> dict[str, str]:
-    """The drive's share of a strip's motion at span fraction ``r = y/l``."""
-    y = f"{r!r}*semi_span"
-    return {
-        "pitch": f"{r!r}*{kin.twist}",
-        "pitch_rate": f"{r!r}*{kin.twist_dot}",
-        "pitch_accel": f"{r!r}*{kin.twist_ddot}",
-        # the mid-chord's acceleration, down: the flap's -y phi'' and the twist's c/4 theta''
-        "accel": f"(-{y}*{kin.phi_ddot} + chord/4*{r!r}*{kin.twist_ddot})",
-    }
-
-
-def _add_wing_inertia(  # noqa: N803
-    bg: BondGraph, P: str, kin: FlapKinematics, strips, *, held: bool, theta: str
-) -> str:
-    """The prescribed wing's inertial force on the body; returns the drive's torque.
-
-    From Lagrange's equations with the flap prescribed: the body's heave sees
-    ``S_1 d/dt(cos(phi) phi')``; the drive needs ``I_w phi'' - S_1 cos(phi) dw/dt``
-    for the wing's rigid inertia, plus the strips' forces times their arms (the
-    efforts of their flap sources)."""
-    a_p = f"(cos({kin.phi})*{kin.phi_ddot} - sin({kin.phi})*({kin.phi_dot})**2)"
-    bg.add(
-        f"{P}.flap_inertia",
-        "MSe",
-        expr=f"S1_wing*{a_p}",
-        description="the flapping wing's inertial force on the body's heave (down)",
-    )
-    bg.connect(f"{P}.flap_inertia", "body.w")
-    if not held:
-        # the rotating frame's -q p_z of the flapping wing's momentum (p_z = -S_1
-        # cos(phi) phi', down) on the surge; its q u share is in the drive's torque
-        bg.add(
-            f"{P}.flap_frame",
-            "MSe",
-            expr=f"{Q}*S1_wing*cos({kin.phi})*{kin.phi_dot}",
-            description="rotating-frame force of the flapping wing's momentum on the surge",
-        )
-        bg.connect(f"{P}.flap_frame", "body.u")
-    arms = balanced_sum([f"{float(y)!r}*{P}.s{k}_flap.e" for k, y in enumerate(strips, 1)])
-    # the body's absolute heave acceleration at the hinge, dw/dt - q u (held: 0): the
-    # dw/dt the flap's inertial force acts on and the q u of the surge's flap_frame, so
-    # that the drive's power and the graph's energy balance (the q' and q^2 terms of a
-    # hinge on the CG's axis vanish); and the wing's own weight about the hinge, which
-    # the model applies at the CG: a moment the root carries, whose power averages to
-    # zero over a cycle
-    body = "" if held else f" - S1_wing*cos({kin.phi})*(body.Mw.e/m_heave - {Q}*{U})"
-    weight = f" + S1_wing*g*cos({theta})*cos({kin.phi})"
-    return f"(I_wing*{kin.phi_ddot}{body}{weight} - ({arms}))"
-
-
-def _power_output(bg: BondGraph, n_strips: int, pitch: bool) -> None:
-    """``P_aero``: the power of the aerodynamic forces on wings, tail and body."""
-    terms = [
-        f"{P}.s{k}_Z.e*{P}.s{k}.f + {P}.s{k}_X.e*{U}"
-        for P in (f"wing_{side}" for side in SIDES)
-        for k in range(1, n_strips + 1)
-    ]
-    terms += ["tail.s_Z.e*tail.s.f + tail.s_X.e*" + U, f"body.Dx.e*{U} + body.Dz.e*{W}"]
-    if pitch:
-        terms.append(f"body.M0.e*{Q}")
-    bg.output("P_aero", balanced_sum(terms))
-
-
-def _flap_outputs(bg: BondGraph, kin: FlapKinematics, roots: list[str]) -> None:
-    bg.output("phi", kin.phi)
-    bg.output("twist_tip", kin.twist)
-    bg.output("flap_envelope", "flap.A.q")
-    for side, root in zip(SIDES, roots, strict=True):
-        bg.output(f"tau_drive_{side}", root)
-    bg.output("P_drive", f"({roots[0]} + {roots[1]})*{kin.phi_dot}")
-
-
-def _add_tail(bg: BondGraph, *, pitch: bool, zs: list[str], xs: list[str]) -> None:
-    """Quasi-steady tail with the wing's downwash, lagged by l_tail / V_flight."""
-    bg.input("tail.gust")
-    bg.input("delta_e")
-    bg.parameter(
-        "tail.x_gust",
-        bg.parameters["x_cg"].value + bg.parameters["l_tail"].value,
-        unit="m",
-        source="derived",
-        description="tail aerodynamic centre aft of the nose (x_cg + l_tail)",
-    )
-    gust = WING_GUST
-    # downwash: eps = deps_dalpha * (wing angle l_tail/V ago), a first-order lag
-    # (the classical delay, to first order in its time: the M_alpha-dot term)
-    bg.add("tail.eps", "C", value=1.0, description="lagged wing angle of attack [rad]")
-    bg.add("tail.eps_J", "0", description="downwash lag")
-    bg.add(
-        "tail.eps_S",
-        "MSf",
-        expr=f"V_flight/l_tail*((i_wing + atan2({W} + {gust}, {U})) - tail.eps.q)",
-        description="rate of the downwash lag: (V/l_tail)(alpha_wing - lagged), the gust's "
-        "angle at the wing included (its lift makes downwash too)",
-    )
-    bg.connect("tail.eps_S", "tail.eps_J")
-    bg.connect("tail.eps_J", "tail.eps")
-    bg.add("tail.s", "1", description="tail normal velocity (down)")
-    bg.add("tail.v", "0", description="tail: heave and pitch-rate shares")
-    bg.connect("tail.v", "tail.s")
-    terms = [("body.w", "1")] + ([("body.q", "l_tail")] if pitch else [])
-    for j, (junction, ratio) in enumerate(terms):
-        bg.add(f"tail.T{j}", "TF", ratio=ratio, description="tail velocity share")
-        bg.connect(junction, f"tail.T{j}")
-        bg.connect(f"tail.T{j}", "tail.v")
-    # quasi-steady, its setting and the downwash as its incidence, the full suction:
-    # lift normal to the tail's relative wind, drag along it
-    motion = StripMotion(
-        u=U,
-        w="tail.s.f",
-        gust="tail.gust",
-        incidence="(i_tail + delta_e - deps_dalpha*tail.eps.q)",
-    )
-    loads = add_strip_aero(
-        bg,
-        "tail.s",
-        motion,
-        area="S_tail",
-        aero="quasi-steady",
-        lift_slope="a_tail",
-        cd="CD0_tail + {CL}**2/(pi*e_oswald*AR_tail)",
-        suction="1",
-    )
-    z, x = _add_loads(bg, "tail.s", loads)
-    zs.append(z)
-    xs.append(x)
-    bg.output("delta_e_out", "delta_e")
-
-
-def _add_body_loads(bg: BondGraph, *, pitch: bool, zs: list[str], xs: list[str]) -> None:
-    """Fuselage drag along the CG's relative wind, and the wing's camber moment."""
-    V = f"sqrt({U}**2 + {W}**2)"  # noqa: N806
-    bg.add("body.Dx", "MSe", expr=f"-0.5*rho*CDA_body*{V}*{U}", description="fuselage drag, x")
-    bg.add("body.Dz", "MSe", expr=f"-0.5*rho*CDA_body*{V}*{W}", description="fuselage drag, z")
-    bg.connect("body.Dx", "body.u")
-    bg.connect("body.Dz", "body.w")
-    xs.append("body.Dx.e")
-    zs.append("body.Dz.e")
-    if pitch:
-        bg.add(
-            "body.M0",
-            "MSe",
-            expr=f"0.5*rho*({U}**2 + {W}**2)*2*semi_span*chord*chord*Cm0_wing",
-            description="pitching moment of both wings about their aerodynamic centre",
-        )
-        bg.connect("body.M0", "body.q")
-
-
-def _outputs(bg: BondGraph, zs: list[str], xs: list[str], lifts: list[str], theta: str) -> None:
-    # zs and xs hold the aerodynamic forces only (the GMS's weight is not in them)
-    Z, X = balanced_sum(zs), balanced_sum(xs)  # noqa: N806
-    V = f"sqrt({U}**2 + {W}**2)"  # noqa: N806
-    bg.output("nz", f"((-({Z}))*{U} + ({X})*{W})/({V}*m_total*g)")
-    bg.output("q", Q)
-    bg.output("theta", theta)
-    bg.output("alpha", f"atan2({W}, {U})")
-    bg.output("gamma", f"{theta} - atan2({W}, {U})")
-    # aerodynamic lift and drag in wind axes (of the CG's relative wind)
-    bg.output("L", f"((-({Z}))*{U} + ({X})*{W})/{V}")
-    bg.output("D", f"(-({X})*{U} - ({Z})*{W})/{V}")
-    bg.output("V", V)
-    bg.output("u", U)
-    bg.output("w", W)
-    bg.output("h", "-body.z.q")
-    bg.output("x", "body.x.q")
-    bg.output("L_wing", balanced_sum(lifts))

@@ -37,8 +37,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..bondgraph import BondGraph
+from ._body import add_frame_coupling
 
-__all__ = ["WingModes", "wing_modes", "add_wing_structure"]
+__all__ = ["WingModes", "wing_modes", "add_wing_structure", "add_frame_terms"]
 
 
 @dataclass(frozen=True)
@@ -209,3 +210,34 @@ def add_wing_structure(
                 "force the drive works against)",
             )
             bg.connect(f"{s}_flap", f"{s}_v")
+
+
+def add_frame_terms(  # noqa: N803
+    bg: BondGraph,
+    P: str,
+    modes: WingModes,
+    feathers: list[str],
+    k_patch: int,
+    cos_phi: str,
+    *,
+    gms: bool,
+    mount: bool,
+) -> None:
+    """Rotating-frame couplings of one wing's masses off the origin (see
+    :mod:`gustwing.flight._body`): each bending mode's (momentum ``-L_n cos(phi)``
+    on its tip rate, ``L_n = -c_n M_n``) and every mass of the GMS on its own junction
+    (up along the normal: ``-m cos(phi)``; the latched GMS without a mount moves with
+    its strip, down: ``m cos(phi)``)."""
+    for name in modes.names:
+        share = f"{P}.{name}.c*{P}.{name}.M*{cos_phi}"
+        add_frame_coupling(bg, f"{P}.frame_{name}", f"{P}.eta_{name}", share)
+    if not gms:
+        if mount:
+            add_frame_coupling(bg, f"{P}.gms_frame", f"{P}.gms_latched", f"-m_gms*{cos_phi}")
+        else:
+            add_frame_coupling(bg, f"{P}.gms_frame", f"{P}.s{k_patch}", f"m_gms*{cos_phi}")
+        return
+    add_frame_coupling(bg, f"{P}.gms.frame", f"{P}.gms.skeleton", f"-m_skeleton*{cos_phi}")
+    for f in feathers:
+        add_frame_coupling(bg, f"{f}.frame_flap", f"{f}.F", f"-m_flap*{cos_phi}")
+        add_frame_coupling(bg, f"{f}.frame_stack", f"{f}.S", f"-m_stack*{cos_phi}")
