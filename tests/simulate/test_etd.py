@@ -171,3 +171,26 @@ def test_a_large_upset_mid_run_refreshes_then_hands_over_from_the_grid(t0) -> No
     ref = simulate(m, sig, t_end=3.0, dt=0.01, method="cvodes", rtol=1e-11, atol=1e-13)
     # the steps before it at 1e-7, CVODES's after it at 1e-9: 3.4e-6 and 5.2e-6 measured
     assert np.abs(x - ref.x).max() <= 5e-5 * np.abs(ref.x).max()
+
+
+def test_the_flapping_uav_on_a_schedule_is_right_where_it_hands_over() -> None:
+    from gustwing.flight import parse_schedule
+    from gustwing.models import load_parameters
+
+    ps = load_parameters()
+    model = builtin("uav", ps, flapping=True, **SMALL).build()
+    tr = trim(model)
+    sch = parse_schedule("flap:1,glide:1", ramp=ps["flap_ramp"], gating="gated")
+    g = parse_gust(DRYDEN.format(seed=3))
+    inputs = {**tr.inputs, "flap.env_acc": sch.envelope_acceleration(), "gms.latch": sch.latch()}
+    for n, tau in penetration_delays(model.inputs, model.parameters, tr.V).items():
+        inputs[n] = delayed(g, tau)
+    kw = {"t_end": sch.duration, "dt": 0.01, "x0": {**tr.state, "flap.A.q": 0.0}}
+    ref = simulate(model, inputs, method="cvodes", rtol=1e-9, atol=1e-11, **kw)
+    r = simulate(model, inputs, method="etd", **kw)
+    # the beat leaves the glide's linearisation behind: it hands over (a linearisation
+    # along the beat is not there yet), and the answer is CVODES's at 1e-5 from there
+    # (9.2e-5 and 1.8e-4 of the peaks measured; 1e-3 is the method's stated accuracy)
+    assert r.method == "etd+cvodes"
+    errs = _errors(r, ref, ["nz", "M_root_left", "M_root_right"])
+    assert max(errs.values()) <= 1e-3, errs
