@@ -17,7 +17,7 @@ with the wing study's 8 m/s threshold none of these gusts would open one) and
 latched shut, the lift capped at stall. Where stall begins: the smallest
 1-cosine amplitude at which the stall cap changes the peak load factor by
 more than 1 %. Flown by the exponential integrator (``method="etd"``, its default
-tolerance: 3-4e-4 of each output's peak against CVODES at rtol 1e-9), latched and
+tolerance: 4e-4 of each output's peak against CVODES at rtol 1e-9), latched and
 active alike, so that their paired differences carry no difference of method.
 """
 
@@ -152,7 +152,7 @@ class FlightStudy:
                 else "the interval holds zero: no effect this Monte Carlo can tell from none."
             )
             + " Both configurations fly by the same integrator, whose error on a flight's "
-            "peak is at most 1e-3 of it (3.6e-4 measured on nz, `make bench`): a difference "
+            "peak is at most 1e-3 of it (4e-4 measured on nz, docs/flight.md): a difference "
             f"of method could move the mean by {2e-3 * self.exceedance['active']['mean_peak']:.4f}"
             " at most.",
         ]
