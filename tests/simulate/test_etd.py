@@ -141,10 +141,11 @@ def test_where_it_cannot_hold_its_tolerance_it_hands_over_to_cvodes() -> None:
     t = np.linspace(0.0, 2.0, 201)
     sigs = _input_signals({"F": Sine(3.0, 0.7)}, m.inputs, "duffing")
     st = EtdStats()
-    # no step of 1/8 of dt reaches 1e-14 of the peak: refreshes, then CVODES
+    # no step of 1/8 of dt reaches 1e-14 of the peak: at the start, where the linear
+    # part was just taken, a refresh would give the same one, so it hands over at once
     x0 = np.array([0.5 if s == "K.q" else 0.0 for s in cm.states])
     x, _, _, how = simulate_etd(cm, sigs, m.inputs, t, x0, 1e-14, 1e-16, "d", st)
-    assert how == "etd+cvodes" and st.refreshes > 0 and st.fallback_at is not None
+    assert how == "etd+cvodes" and st.refreshes == 0 and st.fallback_at == 0.0
     ref = simulate(m, {"F": Sine(3.0, 0.7)}, t_end=2.0, dt=0.01, x0={"K.q": 0.5}, method="cvodes")
     order = [cm.states.index(s) for s in ref.states]
     # the handed-over part at CVODES's fallback tolerance (rtol 1e-5: 9.3e-5 of the

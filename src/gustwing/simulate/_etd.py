@@ -188,6 +188,7 @@ class _Stepper:
         process ran first; the outputs' scales start at (or keep) their magnitudes."""
         self.lin = _linear(self.cm, t, x, np.where(self.held, u, 0.0))
         self.x_r, self.y_r = x.copy(), self.cm.output(t, x, u)
+        self.taken_at = t  # where the present linear part was taken
         y = np.abs(self.y_r)
         self.scale = y if self.scale is None else np.maximum(self.scale, y)
 
@@ -362,7 +363,6 @@ def _pilot(stepper: _Stepper, segs, x, st: EtdStats) -> int | None:
 def _controlled(stepper: _Stepper, segs, xs, inputs, t, x, model: str, st: EtdStats) -> str:
     """The error-controlled steps from ``xs``: halve, refresh, or hand over to CVODES."""
     level, calm = 0, 0
-    refreshed_at = None
     xs = xs.copy()
     for a, b, ua, ub, k in segs:
         while True:
@@ -374,11 +374,12 @@ def _controlled(stepper: _Stepper, segs, xs, inputs, t, x, model: str, st: EtdSt
             if level < LEVELS:
                 level += 1
                 continue
-            # a refresh where the last one was taken would give the same linear part
-            if st.refreshes < MAX_REFRESHES and refreshed_at != a:
+            # a refresh where the present linear part was taken (the first one too)
+            # would give the same one: hand over instead
+            if st.refreshes < MAX_REFRESHES and stepper.taken_at != a:
                 st.refreshes += 1
                 stepper.linearise(a, xs, ua)
-                refreshed_at, level = a, 0
+                level = 0
                 continue
             return _fallback(stepper, inputs, t, x, a, model, st)
         st.substeps += 2**level
